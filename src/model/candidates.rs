@@ -21,12 +21,15 @@ pub struct Candidates {
     h: usize,
     words: usize,
     bits: Vec<u64>,
+    /// `(x, y)` of every cell, so that no hot path divides by `w`.
+    xy: Vec<(u32, u32)>,
     /// `exp(−(√d2 − √d2min)/τ)` for `d2min < TABLE_D2`, by `row[d2min] + d2 − d2min`.
     weight_row: Vec<usize>,
     weights: Vec<f64>,
     /// Half-width in columns of the kernel's row at offset `dy`, by
     /// `span_row[d2min] + |dy|`, for `d2min < TABLE_D2` (one extra entry
-    /// closes the last row).
+    /// closes the last row): exactly the largest `dx` with
+    /// `dx² + dy² ≤ max_d2`, so every candidate inside it is in reach.
     span_row: Vec<usize>,
     spans: Vec<i64>,
     /// The largest `d2` with `√d2 ≤ √d2min + 3τ`, by `d2min < TABLE_D2`:
@@ -48,17 +51,7 @@ impl Candidates {
                 weights.push(weight(d_min, (d2 as f64).sqrt()));
             }
         }
-        let mut span_row = Vec::with_capacity(TABLE_D2);
-        let mut spans = Vec::new();
-        for d2min in 0..TABLE_D2 {
-            span_row.push(spans.len());
-            let limit = (d2min as f64).sqrt() + REACH_CELLS;
-            for dy in 0..=limit as i64 {
-                spans.push(row_span(limit, dy));
-            }
-        }
-        span_row.push(spans.len());
-        let max_d2 = (0..TABLE_D2)
+        let max_d2: Vec<usize> = (0..TABLE_D2)
             .map(|d2min| {
                 let limit = (d2min as f64).sqrt() + REACH_CELLS;
                 let mut d2 = d2min;
@@ -68,11 +61,28 @@ impl Candidates {
                 d2
             })
             .collect();
+        let mut span_row = Vec::with_capacity(TABLE_D2 + 1);
+        let mut spans = Vec::new();
+        for &max in &max_d2 {
+            span_row.push(spans.len());
+            // `dy ≤ √max_d2` always leaves `dx = 0` in reach.
+            let mut dy = 0;
+            while dy * dy <= max {
+                let mut dx = 0;
+                while (dx + 1) * (dx + 1) + dy * dy <= max {
+                    dx += 1;
+                }
+                spans.push(dx as i64);
+                dy += 1;
+            }
+        }
+        span_row.push(spans.len());
         Candidates {
             w,
             h,
             words,
             bits: vec![0; words * h],
+            xy: (0..w * h).map(|p| ((p % w) as u32, (p / w) as u32)).collect(),
             weight_row,
             weights,
             span_row,
@@ -85,8 +95,13 @@ impl Candidates {
         self.bits.iter_mut().for_each(|b| *b = 0);
     }
 
+    fn xy(&self, p: usize) -> (usize, usize) {
+        let (x, y) = self.xy[p];
+        (x as usize, y as usize)
+    }
+
     pub fn set(&mut self, p: usize, on: bool) {
-        let (x, y) = (p % self.w, p / self.w);
+        let (x, y) = self.xy(p);
         let (i, bit) = (y * self.words + x / 64, 1u64 << (x % 64));
         if on {
             self.bits[i] |= bit;
@@ -96,7 +111,7 @@ impl Candidates {
     }
 
     pub fn get(&self, p: usize) -> bool {
-        let (x, y) = (p % self.w, p / self.w);
+        let (x, y) = self.xy(p);
         self.bits[y * self.words + x / 64] >> (x % 64) & 1 == 1
     }
 
@@ -149,7 +164,7 @@ impl Candidates {
 
     /// The squared distance (cells) from `p` to its nearest candidate.
     fn nearest_d2(&self, p: usize) -> Option<usize> {
-        let (sx, sy) = (p % self.w, p / self.w);
+        let (sx, sy) = self.xy(p);
         let mut best = usize::MAX;
         let mut dy = 0;
         while dy < self.h && dy * dy < best {
@@ -229,7 +244,7 @@ impl Candidates {
     /// written) when `d_min` is beyond the tables.
     fn kernel_one_word(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> Option<f64> {
         const ROWS: usize = 34; // d_min < 32 (TABLE_D2 = 1024) plus the reach
-        let (sx, sy) = (p % self.w, p / self.w);
+        let (sx, sy) = self.xy(p);
         // Row distances fit a byte in one-word rows; 255 is "none".
         const NONE: u8 = u8::MAX;
         let mut up = [NONE; ROWS];
@@ -287,15 +302,15 @@ impl Candidates {
                 let x0 = sx.saturating_sub(span);
                 let x1 = (sx + span).min(self.w - 1);
                 let mut word = (self.bits[y] >> x0) & (u64::MAX >> (63 - (x1 - x0)));
+                // The span is exact: every bit left is in reach.
+                let base = y * self.w;
+                let dy2 = dy * dy;
                 while word != 0 {
                     let x = x0 + word.trailing_zeros() as usize;
                     word &= word - 1;
-                    let d2 = x.abs_diff(sx).pow(2) + dy * dy;
-                    if d2 <= max_d2 {
-                        let wgt = weights[d2 - d2min];
-                        kernel.push((y * self.w + x, wgt));
-                        total += wgt;
-                    }
+                    let wgt = weights[x.abs_diff(sx).pow(2) + dy2 - d2min];
+                    kernel.push((base + x, wgt));
+                    total += wgt;
                 }
             }
         }

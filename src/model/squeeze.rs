@@ -61,11 +61,15 @@ pub struct Squeeze {
     full: Vec<bool>,
     air: Vec<bool>,
     void: Vec<bool>,
+    /// True for the cells of the grid, false for the sink ring.
+    interior: Vec<bool>,
     cand: Candidates,
     stack: Vec<usize>,
     senders: Vec<usize>,
     new_full: Vec<usize>,
+    /// Cells that received material this round: the first `n_touched`.
     touched: Vec<usize>,
+    n_touched: usize,
     kernel: Vec<(usize, f64)>,
     lost_mm3: f64,
     /// Work counters of the last run, for `timplan bench` and profiling.
@@ -88,11 +92,21 @@ impl Squeeze {
             full: vec![false; n],
             air: vec![false; n],
             void: vec![false; n],
+            interior: (0..n)
+                .map(|p| {
+                    let (x, y) = (p % w, p / w);
+                    x >= 1 && y >= 1 && x <= grid.nx && y <= grid.ny
+                })
+                .collect(),
             cand: Candidates::new(w, h),
             stack: Vec::with_capacity(n),
             senders: Vec::with_capacity(n),
             new_full: Vec::with_capacity(n),
-            touched: Vec::with_capacity(n),
+            // Every receiver at most once per round (a send adds a positive
+            // amount, so a touched cell never reads 0 again), plus one slot
+            // for the branch-free write.
+            touched: vec![0; n + 1],
+            n_touched: 0,
             kernel: Vec::with_capacity(64),
             lost_mm3: 0.0,
             stats: SqueezeStats::default(),
@@ -106,8 +120,7 @@ impl Squeeze {
     }
 
     fn is_interior(&self, p: usize) -> bool {
-        let (x, y) = (p % self.w, p / self.w);
-        x >= 1 && y >= 1 && x <= self.grid.nx && y <= self.grid.ny
+        self.interior[p]
     }
 
     /// Squeezes `v0` through the gap schedule and records every checkpoint
@@ -246,7 +259,7 @@ impl Squeeze {
             self.senders = senders;
             // Next round, step 1: cells that received material may be full.
             self.new_full.clear();
-            for k in 0..self.touched.len() {
+            for k in 0..self.n_touched {
                 let q = self.touched[k];
                 let d = std::mem::replace(&mut self.delta[q], 0.0);
                 if self.is_interior(q) {
@@ -258,7 +271,7 @@ impl Squeeze {
                     self.lost_mm3 += d;
                 }
             }
-            self.touched.clear();
+            self.n_touched = 0;
             self.new_full.sort_unstable();
             self.senders.clear();
             for &q in &self.new_full {
@@ -375,33 +388,30 @@ impl Squeeze {
     /// Marks the non-full cells 4-connected to the sink ring through
     /// non-full cells.
     fn flood_air(&mut self) {
-        self.air.iter_mut().for_each(|x| *x = false);
-        self.stack.clear();
+        // The ring is air; the flood starts from the interior cells next to
+        // it, so every cell on the stack is interior and has 4 neighbours.
         for p in 0..self.v.len() {
-            if !self.is_interior(p) {
-                self.air[p] = true;
-                self.stack.push(p);
+            self.air[p] = !self.interior[p];
+        }
+        self.stack.clear();
+        let (nx, ny, w) = (self.grid.nx, self.grid.ny, self.w);
+        for iy in 0..ny {
+            for ix in 0..nx {
+                if ix == 0 || iy == 0 || ix + 1 == nx || iy + 1 == ny {
+                    let p = (iy + 1) * w + ix + 1;
+                    if !self.full[p] && !self.air[p] {
+                        self.air[p] = true;
+                        self.stack.push(p);
+                    }
+                }
             }
         }
         while let Some(p) = self.stack.pop() {
-            let (x, y) = (p % self.w, p / self.w);
-            let visit = |q: usize, air: &mut Vec<bool>, stack: &mut Vec<usize>| {
-                if !air[q] && !self.full[q] {
-                    air[q] = true;
-                    stack.push(q);
+            for q in [p - 1, p + 1, p - w, p + w] {
+                if !self.air[q] && !self.full[q] {
+                    self.air[q] = true;
+                    self.stack.push(q);
                 }
-            };
-            if x > 0 {
-                visit(p - 1, &mut self.air, &mut self.stack);
-            }
-            if x + 1 < self.w {
-                visit(p + 1, &mut self.air, &mut self.stack);
-            }
-            if y > 0 {
-                visit(p - self.w, &mut self.air, &mut self.stack);
-            }
-            if y + 1 < self.h {
-                visit(p + self.w, &mut self.air, &mut self.stack);
             }
         }
     }
@@ -418,11 +428,12 @@ impl Squeeze {
             self.v[p] += excess;
             return;
         }
+        let share = excess / total;
         for &(q, weight) in &self.kernel {
-            if self.delta[q] == 0.0 {
-                self.touched.push(q);
-            }
-            self.delta[q] += excess * weight / total;
+            // Branch-free: the slot is kept only for a first receipt.
+            self.touched[self.n_touched] = q;
+            self.n_touched += (self.delta[q] == 0.0) as usize;
+            self.delta[q] += share * weight;
         }
     }
 }
