@@ -35,6 +35,35 @@ pub struct Candidates {
     /// The largest `d2` with `√d2 ≤ √d2min + 3τ`, by `d2min < TABLE_D2`:
     /// the same predicate as the spec's, decided once per integer.
     max_d2: Vec<usize>,
+    /// The 5×5 window of [`Candidates::near_kernel`].
+    near: NearTables,
+}
+
+/// Side of the window around a sender that holds the whole kernel when its
+/// nearest candidate is a 4- or diagonal neighbour.
+const NEAR: usize = 5;
+
+/// Tables of the 5×5 window, bit `i = (dy + 2)·5 + dx + 2`.
+#[derive(Debug, Clone)]
+struct NearTables {
+    /// Grid offset `dy·w + dx` of every bit.
+    offset: [isize; NEAR * NEAR],
+    /// The 4-neighbours (`d² = 1`) and the diagonal ones (`d² = 2`).
+    ring: [u32; 2],
+    /// The cells in reach for `d_min² = 1` and `d_min² = 2`.
+    reach: [u32; 2],
+    /// The weight of every bit for `d_min² = 1` and `d_min² = 2`.
+    weight: [[f64; NEAR * NEAR]; 2],
+}
+
+/// A sender's kernel read off its 5×5 window: the candidates in reach as
+/// window bits, their weights by bit and the weights' sum.
+#[derive(Debug, Clone, Copy)]
+pub struct NearKernel<'a> {
+    pub bits: u32,
+    pub weight: &'a [f64; NEAR * NEAR],
+    pub offset: &'a [isize; NEAR * NEAR],
+    pub total: f64,
 }
 
 impl Candidates {
@@ -77,6 +106,7 @@ impl Candidates {
             }
         }
         span_row.push(spans.len());
+        let near = NearTables::new(w, &max_d2, |d2min, d2| weights[weight_row[d2min] + d2 - d2min]);
         Candidates {
             w,
             h,
@@ -88,7 +118,50 @@ impl Candidates {
             span_row,
             spans,
             max_d2,
+            near,
         }
+    }
+
+    /// The kernel of `p` from its 5×5 window, when its nearest candidate is
+    /// a 4- or diagonal neighbour (`d_min² ≤ 2`: then everything in reach,
+    /// `d² ≤ 8`, lies in the window). `None` otherwise, or when rows are too
+    /// wide for the window's shifts.
+    #[inline]
+    pub fn near_kernel(&self, p: usize) -> Option<NearKernel<'_>> {
+        // The window needs one-word rows with two spare bits for the shift.
+        if self.words != 1 || self.w > 62 {
+            return None;
+        }
+        let (sx, sy) = self.xy(p);
+        let mut window = 0u32;
+        for k in 0..NEAR {
+            // Rows off the grid (one above or below) hold nothing.
+            let row = self.bits.get((sy + k).wrapping_sub(2)).copied().unwrap_or(0);
+            let part = ((row << 2) >> sx) as u32 & 0x1f;
+            window |= part << (NEAR * k);
+        }
+        let t = &self.near;
+        let i = if window & t.ring[0] != 0 {
+            0
+        } else if window & t.ring[1] != 0 {
+            1
+        } else {
+            return None;
+        };
+        let bits = window & t.reach[i];
+        let weight = &t.weight[i];
+        let mut total = 0.0;
+        let mut b = bits;
+        while b != 0 {
+            total += weight[b.trailing_zeros() as usize];
+            b &= b - 1;
+        }
+        Some(NearKernel {
+            bits,
+            weight,
+            offset: &t.offset,
+            total,
+        })
     }
 
     pub fn clear(&mut self) {
@@ -318,6 +391,35 @@ impl Candidates {
     }
 }
 
+impl NearTables {
+    fn new(w: usize, max_d2: &[usize], weight: impl Fn(usize, usize) -> f64) -> NearTables {
+        let h = NEAR as i64 / 2;
+        let mut t = NearTables {
+            offset: [0; NEAR * NEAR],
+            ring: [0; 2],
+            reach: [0; 2],
+            weight: [[0.0; NEAR * NEAR]; 2],
+        };
+        for i in 0..NEAR * NEAR {
+            let (dx, dy) = ((i % NEAR) as i64 - h, (i / NEAR) as i64 - h);
+            let d2 = (dx * dx + dy * dy) as usize;
+            t.offset[i] = (dy * w as i64 + dx) as isize;
+            for (k, d2min) in [1usize, 2].into_iter().enumerate() {
+                if d2 == d2min {
+                    t.ring[k] |= 1 << i;
+                }
+                if d2 > 0 && d2 <= max_d2[d2min] {
+                    t.reach[k] |= 1 << i;
+                    t.weight[k][i] = weight(d2min, d2);
+                }
+            }
+        }
+        // The window must hold the whole reach: d² ≤ max_d2 means |dx|, |dy| ≤ 2.
+        debug_assert!(max_d2[2] < ((h + 1) * (h + 1)) as usize);
+        t
+    }
+}
+
 /// A column half-width that holds every cell of row offset `dy` within
 /// `limit` (one more than needed; the exact test is done per cell).
 fn row_span(limit: f64, dy: i64) -> i64 {
@@ -349,7 +451,8 @@ mod tests {
 
     #[test]
     fn kernel_matches_brute_force_on_wide_and_narrow_grids() {
-        for (w, h) in [(9, 7), (70, 40), (130, 12)] {
+        let mut near_hits = 0;
+        for (w, h) in [(9, 7), (70, 40), (130, 12), (62, 30)] {
             let mut c = Candidates::new(w, h);
             let mut seed = 12345u64;
             for q in 0..w * h {
@@ -361,6 +464,24 @@ mod tests {
                 }
             }
             let mut k = Vec::new();
+            // A sender is full, never a candidate itself.
+            for p in (0..w * h).filter(|&p| !c.get(p)) {
+                if let Some(nk) = c.near_kernel(p) {
+                    let mut got: Vec<(usize, f64)> = (0..25)
+                        .filter(|&i| nk.bits >> i & 1 == 1)
+                        .map(|i| ((p as isize + nk.offset[i]) as usize, nk.weight[i]))
+                        .collect();
+                    got.sort_by_key(|e| e.0);
+                    let want = brute(&c, p);
+                    assert_eq!(got.len(), want.len(), "near kernel, grid {w}x{h}, cell {p}");
+                    for (g, e) in got.iter().zip(&want) {
+                        assert_eq!(g.0, e.0);
+                        assert!((g.1 - e.1).abs() < 1e-15);
+                    }
+                    assert!((nk.total - want.iter().map(|e| e.1).sum::<f64>()).abs() < 1e-12);
+                    near_hits += 1;
+                }
+            }
             for p in (0..w * h).step_by(7) {
                 let total = c.kernel(p, &mut k);
                 let mut got = k.clone();
@@ -374,5 +495,6 @@ mod tests {
                 assert!((total - want.iter().map(|e| e.1).sum::<f64>()).abs() < 1e-12);
             }
         }
+        assert!(near_hits > 100, "the 5×5 path ran {near_hits} times");
     }
 }

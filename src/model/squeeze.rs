@@ -420,6 +420,21 @@ impl Squeeze {
     /// `d_min + 3τ`, weights `exp(−(d − d_min)/τ)` normalised (spec §3 step 5).
     fn route(&mut self, p: usize, excess: f64) {
         self.stats.senders += 1;
+        if let Some(k) = self.cand.near_kernel(p) {
+            // The common case: a sender at the front.
+            self.stats.kernel_entries += k.bits.count_ones() as u64;
+            let share = excess / k.total;
+            let mut bits = k.bits;
+            while bits != 0 {
+                let i = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let q = p.wrapping_add_signed(k.offset[i]);
+                self.touched[self.n_touched] = q;
+                self.n_touched += (self.delta[q] == 0.0) as usize;
+                self.delta[q] += share * k.weight[i];
+            }
+            return;
+        }
         let total = self.cand.kernel(p, &mut self.kernel);
         self.stats.kernel_entries += self.kernel.len() as u64;
         if self.kernel.is_empty() {
