@@ -35,34 +35,33 @@ pub struct Candidates {
     /// The largest `d2` with `√d2 ≤ √d2min + 3τ`, by `d2min < TABLE_D2`:
     /// the same predicate as the spec's, decided once per integer.
     max_d2: Vec<usize>,
-    /// The 5×5 window of [`Candidates::near_kernel`].
-    near: NearTables,
+    /// The windows of [`Candidates::near_kernel`]: 5×5, then 7×7.
+    windows: [Window; 2],
 }
 
-/// Side of the window around a sender that holds the whole kernel when its
-/// nearest candidate is a 4- or diagonal neighbour.
-const NEAR: usize = 5;
-
-/// Tables of the 5×5 window, bit `i = (dy + 2)·5 + dx + 2`.
+/// A square window around a sender that holds its whole kernel when its
+/// nearest candidate is close: bit `i = (dy + r)·side + dx + r`, at most
+/// 64 bits. Each `d_min²` the window can decide has a ring (the cells at
+/// exactly that `d²`), the cells in reach and their weights.
 #[derive(Debug, Clone)]
-struct NearTables {
+struct Window {
+    /// Half side `r`: the window is `(2r + 1)²` cells.
+    r: usize,
     /// Grid offset `dy·w + dx` of every bit.
-    offset: [isize; NEAR * NEAR],
-    /// The 4-neighbours (`d² = 1`) and the diagonal ones (`d² = 2`).
-    ring: [u32; 2],
-    /// The cells in reach for `d_min² = 1` and `d_min² = 2`.
-    reach: [u32; 2],
-    /// The weight of every bit for `d_min² = 1` and `d_min² = 2`.
-    weight: [[f64; NEAR * NEAR]; 2],
+    offset: Vec<isize>,
+    /// For each `d_min²` the window decides, in increasing order: the cells
+    /// at exactly that distance, the cells in reach, and the weights.
+    rings: Vec<(u64, u64)>,
+    weight: Vec<Vec<f64>>,
 }
 
-/// A sender's kernel read off its 5×5 window: the candidates in reach as
-/// window bits, their weights by bit and the weights' sum.
+/// A sender's kernel read off a window: the candidates in reach as window
+/// bits, their grid offsets and weights by bit, and the weights' sum.
 #[derive(Debug, Clone, Copy)]
 pub struct NearKernel<'a> {
-    pub bits: u32,
-    pub weight: &'a [f64; NEAR * NEAR],
-    pub offset: &'a [isize; NEAR * NEAR],
+    pub bits: u64,
+    pub weight: &'a [f64],
+    pub offset: &'a [isize],
     pub total: f64,
 }
 
@@ -106,7 +105,11 @@ impl Candidates {
             }
         }
         span_row.push(spans.len());
-        let near = NearTables::new(w, &max_d2, |d2min, d2| weights[weight_row[d2min] + d2 - d2min]);
+        let weight_of = |d2min: usize, d2: usize| weights[weight_row[d2min] + d2 - d2min];
+        let windows = [
+            Window::new(2, w, &max_d2, weight_of),
+            Window::new(3, w, &max_d2, weight_of),
+        ];
         Candidates {
             w,
             h,
@@ -118,38 +121,41 @@ impl Candidates {
             span_row,
             spans,
             max_d2,
-            near,
+            windows,
         }
     }
 
-    /// The kernel of `p` from its 5×5 window, when its nearest candidate is
-    /// a 4- or diagonal neighbour (`d_min² ≤ 2`: then everything in reach,
-    /// `d² ≤ 8`, lies in the window). `None` otherwise, or when rows are too
-    /// wide for the window's shifts.
+    /// The kernel of `p` read off a window around it, when its nearest
+    /// candidate is close enough for the window to hold everything in reach
+    /// (`d_min² ≤ 2` for 5×5, `≤ 5` for 7×7). `None` otherwise, or when
+    /// rows are too wide for the window's shifts.
     #[inline]
     pub fn near_kernel(&self, p: usize) -> Option<NearKernel<'_>> {
-        // The window needs one-word rows with two spare bits for the shift.
-        if self.words != 1 || self.w > 62 {
+        if self.words != 1 {
             return None;
         }
         let (sx, sy) = self.xy(p);
-        let mut window = 0u32;
-        for k in 0..NEAR {
-            // Rows off the grid (one above or below) hold nothing.
-            let row = self.bits.get((sy + k).wrapping_sub(2)).copied().unwrap_or(0);
-            let part = ((row << 2) >> sx) as u32 & 0x1f;
-            window |= part << (NEAR * k);
-        }
-        let t = &self.near;
-        let i = if window & t.ring[0] != 0 {
-            0
-        } else if window & t.ring[1] != 0 {
-            1
-        } else {
+        self.window_kernel::<2>(&self.windows[0], sx, sy)
+            .or_else(|| self.window_kernel::<3>(&self.windows[1], sx, sy))
+    }
+
+    /// [`Candidates::near_kernel`] in the window of half side `R`.
+    #[inline(always)]
+    fn window_kernel<'a, const R: usize>(&'a self, win: &'a Window, sx: usize, sy: usize) -> Option<NearKernel<'a>> {
+        let side = 2 * R + 1;
+        // One-word rows with `R` spare bits for the shift.
+        if self.w + R > 64 {
             return None;
-        };
-        let bits = window & t.reach[i];
-        let weight = &t.weight[i];
+        }
+        let mut bits = 0u64;
+        for k in 0..side {
+            // Rows off the grid hold nothing.
+            let row = self.bits.get((sy + k).wrapping_sub(R)).copied().unwrap_or(0);
+            bits |= (((row << R) >> sx) & ((1 << side) - 1)) << (side * k);
+        }
+        let k = win.rings.iter().position(|&(ring, _)| bits & ring != 0)?;
+        let bits = bits & win.rings[k].1;
+        let weight = &win.weight[k][..];
         let mut total = 0.0;
         let mut b = bits;
         while b != 0 {
@@ -159,7 +165,7 @@ impl Candidates {
         Some(NearKernel {
             bits,
             weight,
-            offset: &t.offset,
+            offset: &win.offset,
             total,
         })
     }
@@ -391,33 +397,52 @@ impl Candidates {
     }
 }
 
-impl NearTables {
-    fn new(w: usize, max_d2: &[usize], weight: impl Fn(usize, usize) -> f64) -> NearTables {
-        let h = NEAR as i64 / 2;
-        let mut t = NearTables {
-            offset: [0; NEAR * NEAR],
-            ring: [0; 2],
-            reach: [0; 2],
-            weight: [[0.0; NEAR * NEAR]; 2],
-        };
-        for i in 0..NEAR * NEAR {
-            let (dx, dy) = ((i % NEAR) as i64 - h, (i / NEAR) as i64 - h);
-            let d2 = (dx * dx + dy * dy) as usize;
-            t.offset[i] = (dy * w as i64 + dx) as isize;
-            for (k, d2min) in [1usize, 2].into_iter().enumerate() {
-                if d2 == d2min {
-                    t.ring[k] |= 1 << i;
-                }
-                if d2 > 0 && d2 <= max_d2[d2min] {
-                    t.reach[k] |= 1 << i;
-                    t.weight[k][i] = weight(d2min, d2);
-                }
+impl Window {
+    /// The window of half side `r`: it decides every `d_min²` whose reach
+    /// (`d² ≤ max_d2`) stays inside it.
+    fn new(r: usize, w: usize, max_d2: &[usize], weight: impl Fn(usize, usize) -> f64) -> Window {
+        let side = 2 * r + 1;
+        assert!(side * side <= 64, "a window is at most 64 bits");
+        let cells: Vec<(i64, i64)> = (0..side * side)
+            .map(|i| ((i % side) as i64 - r as i64, (i / side) as i64 - r as i64))
+            .collect();
+        let d2_of = |(dx, dy): (i64, i64)| (dx * dx + dy * dy) as usize;
+        let offset = cells.iter().map(|&(dx, dy)| (dy * w as i64 + dx) as isize).collect();
+        let (mut rings, mut weights) = (Vec::new(), Vec::new());
+        // A cell just outside the window is (r + 1, 0), at d² = (r + 1)².
+        for d2min in (1..max_d2.len()).take_while(|&d2min| max_d2[d2min] < (r + 1) * (r + 1)) {
+            let ring = mask(&cells, |c| d2_of(c) == d2min);
+            if ring == 0 {
+                continue; // no cell at this distance (not a sum of two squares)
             }
+            let reach = mask(&cells, |c| (1..=max_d2[d2min]).contains(&d2_of(c)));
+            rings.push((ring, reach));
+            weights.push(
+                cells
+                    .iter()
+                    .map(|&c| if reach >> cell_bit(&cells, c) & 1 == 1 { weight(d2min, d2_of(c)) } else { 0.0 })
+                    .collect(),
+            );
         }
-        // The window must hold the whole reach: d² ≤ max_d2 means |dx|, |dy| ≤ 2.
-        debug_assert!(max_d2[2] < ((h + 1) * (h + 1)) as usize);
-        t
+        Window {
+            r,
+            offset,
+            rings,
+            weight: weights,
+        }
     }
+}
+
+fn cell_bit(cells: &[(i64, i64)], c: (i64, i64)) -> usize {
+    cells.iter().position(|&x| x == c).expect("a cell of the window")
+}
+
+fn mask(cells: &[(i64, i64)], keep: impl Fn((i64, i64)) -> bool) -> u64 {
+    cells
+        .iter()
+        .enumerate()
+        .filter(|&(_, &c)| keep(c))
+        .fold(0, |m, (i, _)| m | 1 << i)
 }
 
 /// A column half-width that holds every cell of row offset `dy` within
@@ -452,7 +477,7 @@ mod tests {
     #[test]
     fn kernel_matches_brute_force_on_wide_and_narrow_grids() {
         let mut near_hits = 0;
-        for (w, h) in [(9, 7), (70, 40), (130, 12), (62, 30)] {
+        for (w, h) in [(9, 7), (70, 40), (130, 12), (62, 30), (50, 40), (59, 20)] {
             let mut c = Candidates::new(w, h);
             let mut seed = 12345u64;
             for q in 0..w * h {
@@ -467,7 +492,7 @@ mod tests {
             // A sender is full, never a candidate itself.
             for p in (0..w * h).filter(|&p| !c.get(p)) {
                 if let Some(nk) = c.near_kernel(p) {
-                    let mut got: Vec<(usize, f64)> = (0..25)
+                    let mut got: Vec<(usize, f64)> = (0..64)
                         .filter(|&i| nk.bits >> i & 1 == 1)
                         .map(|i| ((p as isize + nk.offset[i]) as usize, nk.weight[i]))
                         .collect();
@@ -495,6 +520,6 @@ mod tests {
                 assert!((total - want.iter().map(|e| e.1).sum::<f64>()).abs() < 1e-12);
             }
         }
-        assert!(near_hits > 100, "the 5×5 path ran {near_hits} times");
+        assert!(near_hits > 100, "the window path ran {near_hits} times");
     }
 }
