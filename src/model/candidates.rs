@@ -45,8 +45,6 @@ pub struct Candidates {
 /// exactly that `d²`), the cells in reach and their weights.
 #[derive(Debug, Clone)]
 struct Window {
-    /// Half side `r`: the window is `(2r + 1)²` cells.
-    r: usize,
     /// Grid offset `dy·w + dx` of every bit.
     offset: Vec<isize>,
     /// For each `d_min²` the window decides, in increasing order: the cells
@@ -425,7 +423,6 @@ impl Window {
             );
         }
         Window {
-            r,
             offset,
             rings,
             weight: weights,

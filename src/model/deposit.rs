@@ -142,52 +142,84 @@ pub fn deposit(
 /// per-axis weight buffers.
 #[derive(Debug, Default, Clone)]
 pub struct Footprint {
-    wx: Vec<f64>,
-    wy: Vec<f64>,
+    x: Axis,
+    y: Axis,
+}
+
+/// The weights along one axis for the last position asked, kept because a
+/// straight piece along an axis lays many footprints at the same `x` or
+/// `y`.
+#[derive(Debug, Default, Clone)]
+struct Axis {
+    /// `(p, n, cell, width)` the weights are for.
+    key: Option<(f64, usize, f64, f64)>,
+    first: Option<usize>,
+    weights: Vec<f64>,
+}
+
+impl Axis {
+    fn at(&mut self, p: f64, n: usize, cell: f64, width: f64) -> Option<usize> {
+        let key = Some((p, n, cell, width));
+        if self.key != key {
+            self.first = axis_weights(p, n, cell, width, &mut self.weights);
+            self.key = key;
+        }
+        self.first
+    }
 }
 
 impl Footprint {
     /// Adds `volume` laid at `p` to `v0`.
     fn lay(&mut self, p: Point, volume: f64, grid: Grid, bead_width_mm: f64, v0: &mut [f64]) {
-        let Some(x0) = axis_weights(p[0], grid.nx, grid.cell, bead_width_mm, &mut self.wx) else {
+        let Some(x0) = self.x.at(p[0], grid.nx, grid.cell, bead_width_mm) else {
             return;
         };
-        let Some(y0) = axis_weights(p[1], grid.ny, grid.cell, bead_width_mm, &mut self.wy) else {
+        let Some(y0) = self.y.at(p[1], grid.ny, grid.cell, bead_width_mm) else {
             return;
         };
-        for (jy, wy) in self.wy.iter().enumerate() {
+        for (jy, wy) in self.y.weights.iter().enumerate() {
             let row = (y0 + jy) * grid.nx + x0;
             let vy = volume * wy;
-            for (jx, wx) in self.wx.iter().enumerate() {
+            for (jx, wx) in self.x.weights.iter().enumerate() {
                 v0[row + jx] += vy * wx;
             }
         }
     }
 }
 
+/// `2·erf(√2)`, the mass of the footprint inside `±w/2`.
+fn footprint_norm() -> f64 {
+    static NORM: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    *NORM.get_or_init(|| 2.0 * libm::erf(std::f64::consts::SQRT_2))
+}
+
 /// `w(i) = [erf((b−p)/(σ√2)) − erf((a−p)/(σ√2))] / (2·erf(√2))` for the
 /// cells `i` that the cut footprint `[p − w/2, p + w/2]` touches, clipped
 /// to `0..n`. Returns the first cell index, or `None` when it misses the grid.
+/// A cell's `b` is its right neighbour's `a`, so each boundary's erf is
+/// computed once.
 fn axis_weights(p: f64, n: usize, cell: f64, width: f64, out: &mut Vec<f64>) -> Option<usize> {
     out.clear();
     let half = width / 2.0;
     let (lo, hi) = (p - half, p + half);
     let scale = 1.0 / (width / 4.0 * std::f64::consts::SQRT_2);
-    let norm = 2.0 * libm::erf(std::f64::consts::SQRT_2);
+    let norm = footprint_norm();
     let first = (lo / cell).floor().max(0.0);
     let last = (hi / cell).floor().min(n as f64 - 1.0);
     if !(first <= last) {
         return None;
     }
     let (first, last) = (first as usize, last as usize);
+    let erf_at = |x: f64| libm::erf((x - p) * scale);
+    let mut a = (first as f64 * cell).max(lo);
+    let mut erf_a = erf_at(a);
     for i in first..=last {
-        let a = (i as f64 * cell).max(lo);
         let b = ((i + 1) as f64 * cell).min(hi);
-        out.push(if b > a {
-            (libm::erf((b - p) * scale) - libm::erf((a - p) * scale)) / norm
-        } else {
-            0.0
-        });
+        let erf_b = erf_at(b);
+        out.push(if b > a { (erf_b - erf_a) / norm } else { 0.0 });
+        let next = ((i + 1) as f64 * cell).max(lo);
+        erf_a = if next == b { erf_b } else { erf_at(next) };
+        a = next;
     }
     Some(first)
 }
