@@ -13,6 +13,9 @@ pub const TAU_CELLS: f64 = 0.5;
 pub const REACH_CELLS: f64 = 3.0 * TAU_CELLS;
 /// Squared distances below which the weights come from a table.
 const TABLE_D2: usize = 1024;
+/// Empty rows above and below the grid, so that searches within the
+/// tables' reach (`d_min < 32` plus `3τ`) never test for the edge.
+const GUARD: usize = 34;
 
 /// Candidate flags of a padded grid, one bit per cell.
 #[derive(Debug, Clone)]
@@ -32,9 +35,6 @@ pub struct Candidates {
     /// `dx² + dy² ≤ max_d2`, so every candidate inside it is in reach.
     span_row: Vec<usize>,
     spans: Vec<i64>,
-    /// The largest `d2` with `√d2 ≤ √d2min + 3τ`, by `d2min < TABLE_D2`:
-    /// the same predicate as the spec's, decided once per integer.
-    max_d2: Vec<usize>,
     /// The windows of [`Candidates::near_kernel`]: 5×5, then 7×7.
     windows: [Window; 2],
 }
@@ -77,6 +77,8 @@ impl Candidates {
                 weights.push(weight(d_min, (d2 as f64).sqrt()));
             }
         }
+        // The largest `d2` with `√d2 ≤ √d2min + 3τ`, by `d2min < TABLE_D2`:
+        // the same predicate as the spec's, decided once per integer.
         let max_d2: Vec<usize> = (0..TABLE_D2)
             .map(|d2min| {
                 let limit = (d2min as f64).sqrt() + REACH_CELLS;
@@ -112,13 +114,12 @@ impl Candidates {
             w,
             h,
             words,
-            bits: vec![0; words * h],
+            bits: vec![0; words * (h + 2 * GUARD)],
             xy: (0..w * h).map(|p| ((p % w) as u32, (p / w) as u32)).collect(),
             weight_row,
             weights,
             span_row,
             spans,
-            max_d2,
             windows,
         }
     }
@@ -148,7 +149,7 @@ impl Candidates {
         let mut bits = 0u64;
         for k in 0..side {
             // Rows off the grid hold nothing.
-            let row = self.bits.get((sy + k).wrapping_sub(R)).copied().unwrap_or(0);
+            let row = self.bits[sy + GUARD + k - R];
             bits |= (((row << R) >> sx) & ((1 << side) - 1)) << (side * k);
         }
         let k = win.rings.iter().position(|&(ring, _)| bits & ring != 0)?;
@@ -179,7 +180,7 @@ impl Candidates {
 
     pub fn set(&mut self, p: usize, on: bool) {
         let (x, y) = self.xy(p);
-        let (i, bit) = (y * self.words + x / 64, 1u64 << (x % 64));
+        let (i, bit) = ((y + GUARD) * self.words + x / 64, 1u64 << (x % 64));
         if on {
             self.bits[i] |= bit;
         } else {
@@ -189,7 +190,7 @@ impl Candidates {
 
     pub fn get(&self, p: usize) -> bool {
         let (x, y) = self.xy(p);
-        self.bits[y * self.words + x / 64] >> (x % 64) & 1 == 1
+        self.bits[(y + GUARD) * self.words + x / 64] >> (x % 64) & 1 == 1
     }
 
     /// The distance along row `y` from column `x` to its nearest
@@ -198,7 +199,7 @@ impl Candidates {
     fn nearest_in_row(&self, y: usize, x: usize) -> usize {
         if self.words == 1 {
             // One word per row (grids up to 62 cells wide): two bit counts.
-            let row = self.bits[y];
+            let row = self.bits[y + GUARD];
             let right = (row >> x).trailing_zeros() as usize;
             let left = (row << (63 - x)).leading_zeros() as usize;
             let d = right.min(left);
@@ -208,7 +209,7 @@ impl Candidates {
     }
 
     fn nearest_in_wide_row(&self, y: usize, x: usize) -> Option<usize> {
-        let row = &self.bits[y * self.words..(y + 1) * self.words];
+        let row = &self.bits[(y + GUARD) * self.words..(y + GUARD + 1) * self.words];
         let (wi, bi) = (x / 64, x % 64);
         let mut best: Option<usize> = None;
         let mut word = row[wi] & (!0u64 << bi);
@@ -287,7 +288,7 @@ impl Candidates {
             let span = row_span(limit, dy);
             let x0 = (sx - span).max(0) as usize;
             let x1 = ((sx + span) as usize).min(self.w - 1);
-            let row = y as usize * self.words;
+            let row = (y as usize + GUARD) * self.words;
             let (w0, w1) = (x0 / 64, x1 / 64);
             let mut wi = w0;
             while wi <= w1 {
@@ -314,81 +315,57 @@ impl Candidates {
         total
     }
 
-    /// [`Candidates::kernel`] for one-word rows and `d2min < TABLE_D2`: one
-    /// pass finds `d_min` and remembers each row's nearest candidate, so the
-    /// kernel masks only the rows that hold a candidate in reach; the reach
-    /// test and the weights are integer table look-ups. `None` (nothing
-    /// written) when `d_min` is beyond the tables.
+    /// [`Candidates::kernel`] for one-word rows and `d2min < TABLE_D2`:
+    /// the search reads rows outward until the row offset alone is past the
+    /// best distance, then the kernel reads the rows in reach through masks
+    /// that are exact, so every bit left is a candidate in reach; weights
+    /// are table look-ups. `None` (nothing written) when `d_min` is beyond
+    /// the tables or there is no candidate.
     fn kernel_one_word(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> Option<f64> {
-        const ROWS: usize = 34; // d_min < 32 (TABLE_D2 = 1024) plus the reach
+        // A row with no candidate: farther than anything in the tables.
+        const EMPTY: usize = 1 << 20;
         let (sx, sy) = self.xy(p);
-        // Row distances fit a byte in one-word rows; 255 is "none".
-        const NONE: u8 = u8::MAX;
-        let mut up = [NONE; ROWS];
-        let mut down = [NONE; ROWS];
-        let near = |y: usize| self.nearest_in_row(y, sx).min(NONE as usize) as u8;
-        let d2 = |dx: u8, dy: usize| {
-            if dx == NONE {
-                usize::MAX
-            } else {
-                dx as usize * dx as usize + dy * dy
-            }
+        let g = sy + GUARD; // the sender's row in `bits`
+        // The squared distance along a row to its nearest candidate.
+        let in_row = |row: u64| {
+            let right = (row >> sx).trailing_zeros();
+            let left = (row << (63 - sx)).leading_zeros();
+            let d = right.min(left) as usize; // 64 when the row is empty
+            if d < 64 { d * d } else { EMPTY }
         };
-        let mut best = usize::MAX;
-        let mut dy = 0;
-        while dy < ROWS && dy * dy < best {
-            if sy + dy < self.h {
-                up[dy] = near(sy + dy);
-                best = best.min(d2(up[dy], dy));
+        let mut best = in_row(self.bits[g]);
+        let mut dy = 1;
+        while dy * dy < best {
+            if dy == GUARD {
+                return None; // beyond the tables, or nothing at all
             }
-            if dy > 0 && dy <= sy {
-                down[dy] = near(sy - dy);
-                best = best.min(d2(down[dy], dy));
-            }
+            let dy2 = dy * dy;
+            best = best.min(in_row(self.bits[g - dy]) + dy2).min(in_row(self.bits[g + dy]) + dy2);
             dy += 1;
         }
         if best >= TABLE_D2 {
-            return if best == usize::MAX && dy < ROWS {
-                Some(0.0)
-            } else {
-                None
-            };
+            return None;
         }
         let d2min = best;
-        let max_d2 = self.max_d2[d2min];
         let weights = &self.weights[self.weight_row[d2min]..];
         let spans = &self.spans[self.span_row[d2min]..self.span_row[d2min + 1]];
-        let reach = spans.len() - 1;
-        // The rows past the search, up to the reach, were not looked at yet.
-        while dy <= reach {
-            if sy + dy < self.h {
-                up[dy] = near(sy + dy);
-            }
-            if dy <= sy {
-                down[dy] = near(sy - dy);
-            }
-            dy += 1;
-        }
+        let reach = spans.len() - 1; // < GUARD: d_min < 32
         let mut total = 0.0;
-        for dy in 0..=reach {
-            for (y, near) in [(sy.wrapping_sub(dy), down[dy]), (sy + dy, up[dy])] {
-                if (dy == 0 && y != sy) || d2(near, dy) > max_d2 {
-                    continue;
-                }
-                let span = spans[dy] as usize;
-                let x0 = sx.saturating_sub(span);
-                let x1 = (sx + span).min(self.w - 1);
-                let mut word = (self.bits[y] >> x0) & (u64::MAX >> (63 - (x1 - x0)));
-                // The span is exact: every bit left is in reach.
-                let base = y * self.w;
-                let dy2 = dy * dy;
-                while word != 0 {
-                    let x = x0 + word.trailing_zeros() as usize;
-                    word &= word - 1;
-                    let wgt = weights[x.abs_diff(sx).pow(2) + dy2 - d2min];
-                    kernel.push((base + x, wgt));
-                    total += wgt;
-                }
+        for k in 0..=2 * reach {
+            let dy = k.abs_diff(reach);
+            let span = spans[dy] as usize;
+            let x0 = sx.saturating_sub(span);
+            let x1 = (sx + span).min(self.w - 1);
+            let mut word = (self.bits[g + k - reach] >> x0) & (u64::MAX >> (63 - (x1 - x0)));
+            // Rows off the grid are guard rows and hold nothing.
+            let base = (sy + k).wrapping_sub(reach).wrapping_mul(self.w);
+            let dy2 = dy * dy - d2min; // may wrap; the sum below does not
+            while word != 0 {
+                let x = x0 + word.trailing_zeros() as usize;
+                word &= word - 1;
+                let wgt = weights[(x.abs_diff(sx).pow(2)).wrapping_add(dy2)];
+                kernel.push((base.wrapping_add(x), wgt));
+                total += wgt;
             }
         }
         Some(total)

@@ -424,15 +424,18 @@ impl Squeeze {
             // The common case: a sender at the front.
             self.stats.kernel_entries += k.bits.count_ones() as u64;
             let share = excess / k.total;
+            let (delta, touched, mut n) = (&mut self.delta, &mut self.touched, self.n_touched);
             let mut bits = k.bits;
             while bits != 0 {
                 let i = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
                 let q = p.wrapping_add_signed(k.offset[i]);
-                self.touched[self.n_touched] = q;
-                self.n_touched += (self.delta[q] == 0.0) as usize;
-                self.delta[q] += share * k.weight[i];
+                // Branch-free: the slot is kept only for a first receipt.
+                touched[n] = q;
+                n += (delta[q] == 0.0) as usize;
+                delta[q] += share * k.weight[i];
             }
+            self.n_touched = n;
             return;
         }
         let total = self.cand.kernel(p, &mut self.kernel);
@@ -444,11 +447,12 @@ impl Squeeze {
             return;
         }
         let share = excess / total;
+        let (delta, touched, mut n) = (&mut self.delta, &mut self.touched, self.n_touched);
         for &(q, weight) in &self.kernel {
-            // Branch-free: the slot is kept only for a first receipt.
-            self.touched[self.n_touched] = q;
-            self.n_touched += (self.delta[q] == 0.0) as usize;
-            self.delta[q] += share * weight;
+            touched[n] = q;
+            n += (delta[q] == 0.0) as usize;
+            delta[q] += share * weight;
         }
+        self.n_touched = n;
     }
 }
