@@ -339,8 +339,9 @@ impl Candidates {
             if dy == GUARD {
                 return None; // beyond the tables, or nothing at all
             }
-            let dy2 = dy * dy;
-            best = best.min(in_row(self.bits[g - dy]) + dy2).min(in_row(self.bits[g + dy]) + dy2);
+            // The rows above and below at once: the nearest bit of their OR
+            // is the nearer of their nearest bits.
+            best = best.min(in_row(self.bits[g - dy] | self.bits[g + dy]) + dy * dy);
             dy += 1;
         }
         if best >= TABLE_D2 {
@@ -351,21 +352,27 @@ impl Candidates {
         let spans = &self.spans[self.span_row[d2min]..self.span_row[d2min + 1]];
         let reach = spans.len() - 1; // < GUARD: d_min < 32
         let mut total = 0.0;
-        for k in 0..=2 * reach {
-            let dy = k.abs_diff(reach);
+        for dy in 0..=reach {
+            // Rows `sy − dy` and `sy + dy` share the mask.
             let span = spans[dy] as usize;
             let x0 = sx.saturating_sub(span);
-            let x1 = (sx + span).min(self.w - 1);
-            let mut word = (self.bits[g + k - reach] >> x0) & (u64::MAX >> (63 - (x1 - x0)));
-            // Rows off the grid are guard rows and hold nothing.
-            let base = (sy + k).wrapping_sub(reach).wrapping_mul(self.w);
-            let dy2 = dy * dy - d2min; // may wrap; the sum below does not
-            while word != 0 {
-                let x = x0 + word.trailing_zeros() as usize;
-                word &= word - 1;
-                let wgt = weights[(x.abs_diff(sx).pow(2)).wrapping_add(dy2)];
-                kernel.push((base.wrapping_add(x), wgt));
-                total += wgt;
+            let mask = u64::MAX >> (63 - ((sx + span).min(self.w - 1) - x0));
+            let dy2 = (dy * dy).wrapping_sub(d2min); // the sums below do not wrap
+            let rows = if dy == 0 { [g, g] } else { [g - dy, g + dy] };
+            for (side, y) in rows.into_iter().enumerate() {
+                if dy == 0 && side == 1 {
+                    break;
+                }
+                let mut word = (self.bits[y] >> x0) & mask;
+                // Rows off the grid are guard rows and hold nothing.
+                let base = y.wrapping_sub(GUARD).wrapping_mul(self.w);
+                while word != 0 {
+                    let x = x0 + word.trailing_zeros() as usize;
+                    word &= word - 1;
+                    let wgt = weights[(x.abs_diff(sx).pow(2)).wrapping_add(dy2)];
+                    kernel.push((base.wrapping_add(x), wgt));
+                    total += wgt;
+                }
             }
         }
         Some(total)
