@@ -45,12 +45,13 @@ pub struct Candidates {
 /// exactly that `d²`), the cells in reach and their weights.
 #[derive(Debug, Clone)]
 struct Window {
-    /// Grid offset `dy·w + dx` of every bit.
-    offset: Vec<isize>,
+    /// Grid offset `dy·w + dx` of every bit (64 entries, so that a bit
+    /// index needs no bounds test).
+    offset: [isize; 64],
     /// For each `d_min²` the window decides, in increasing order: the cells
     /// at exactly that distance, the cells in reach, and the weights.
     rings: Vec<(u64, u64)>,
-    weight: Vec<Vec<f64>>,
+    weight: Vec<[f64; 64]>,
 }
 
 /// A sender's kernel read off a window: the candidates in reach as window
@@ -58,8 +59,8 @@ struct Window {
 #[derive(Debug, Clone, Copy)]
 pub struct NearKernel<'a> {
     pub bits: u64,
-    pub weight: &'a [f64],
-    pub offset: &'a [isize],
+    pub weight: &'a [f64; 64],
+    pub offset: &'a [isize; 64],
     pub total: f64,
 }
 
@@ -154,11 +155,11 @@ impl Candidates {
         }
         let k = win.rings.iter().position(|&(ring, _)| bits & ring != 0)?;
         let bits = bits & win.rings[k].1;
-        let weight = &win.weight[k][..];
+        let weight = &win.weight[k];
         let mut total = 0.0;
         let mut b = bits;
         while b != 0 {
-            total += weight[b.trailing_zeros() as usize];
+            total += weight[b.trailing_zeros() as usize & 63];
             b &= b - 1;
         }
         Some(NearKernel {
@@ -389,7 +390,10 @@ impl Window {
             .map(|i| ((i % side) as i64 - r as i64, (i / side) as i64 - r as i64))
             .collect();
         let d2_of = |(dx, dy): (i64, i64)| (dx * dx + dy * dy) as usize;
-        let offset = cells.iter().map(|&(dx, dy)| (dy * w as i64 + dx) as isize).collect();
+        let mut offset = [0; 64];
+        for (o, &(dx, dy)) in offset.iter_mut().zip(&cells) {
+            *o = (dy * w as i64 + dx) as isize;
+        }
         let (mut rings, mut weights) = (Vec::new(), Vec::new());
         // A cell just outside the window is (r + 1, 0), at d² = (r + 1)².
         for d2min in (1..max_d2.len()).take_while(|&d2min| max_d2[d2min] < (r + 1) * (r + 1)) {
@@ -399,12 +403,13 @@ impl Window {
             }
             let reach = mask(&cells, |c| (1..=max_d2[d2min]).contains(&d2_of(c)));
             rings.push((ring, reach));
-            weights.push(
-                cells
-                    .iter()
-                    .map(|&c| if reach >> cell_bit(&cells, c) & 1 == 1 { weight(d2min, d2_of(c)) } else { 0.0 })
-                    .collect(),
-            );
+            let mut ws = [0.0; 64];
+            for (i, &c) in cells.iter().enumerate() {
+                if reach >> i & 1 == 1 {
+                    ws[i] = weight(d2min, d2_of(c));
+                }
+            }
+            weights.push(ws);
         }
         Window {
             offset,
@@ -412,10 +417,6 @@ impl Window {
             weight: weights,
         }
     }
-}
-
-fn cell_bit(cells: &[(i64, i64)], c: (i64, i64)) -> usize {
-    cells.iter().position(|&x| x == c).expect("a cell of the window")
 }
 
 fn mask(cells: &[(i64, i64)], keep: impl Fn((i64, i64)) -> bool) -> u64 {

@@ -427,12 +427,13 @@ impl Squeeze {
             let (delta, touched, mut n) = (&mut self.delta, &mut self.touched, self.n_touched);
             let mut bits = k.bits;
             while bits != 0 {
-                let i = bits.trailing_zeros() as usize;
+                let i = bits.trailing_zeros() as usize & 63;
                 bits &= bits - 1;
                 let q = p.wrapping_add_signed(k.offset[i]);
-                // Branch-free: the slot is kept only for a first receipt.
+                // Branch-free: the slot is kept only for a first receipt
+                // (a cell not yet touched holds +0.0; a receipt is positive).
                 touched[n] = q;
-                n += (delta[q] == 0.0) as usize;
+                n += (delta[q].to_bits() == 0) as usize;
                 delta[q] += share * k.weight[i];
             }
             self.n_touched = n;
@@ -450,7 +451,7 @@ impl Squeeze {
         let (delta, touched, mut n) = (&mut self.delta, &mut self.touched, self.n_touched);
         for &(q, weight) in &self.kernel {
             touched[n] = q;
-            n += (delta[q] == 0.0) as usize;
+            n += (delta[q].to_bits() == 0) as usize;
             delta[q] += share * weight;
         }
         self.n_touched = n;
