@@ -66,6 +66,11 @@ pub struct Squeeze {
     cand: Candidates,
     stack: Vec<usize>,
     senders: Vec<usize>,
+    /// Every full cell, and the non-full cells that hold material (may list
+    /// cells that have become full since; `is_wet` flags the listed ones).
+    full_cells: Vec<usize>,
+    wet: Vec<usize>,
+    is_wet: Vec<bool>,
     new_full: Vec<usize>,
     /// Cells that received material this round: the first `n_touched`.
     touched: Vec<usize>,
@@ -101,6 +106,9 @@ impl Squeeze {
             cand: Candidates::new(w, h),
             stack: Vec::with_capacity(n),
             senders: Vec::with_capacity(n),
+            full_cells: Vec::with_capacity(n),
+            wet: Vec::with_capacity(n),
+            is_wet: vec![false; n],
             new_full: Vec::with_capacity(n),
             // Every receiver at most once per round (a send adds a positive
             // amount, so a touched cell never reads 0 again), plus one slot
@@ -146,6 +154,7 @@ impl Squeeze {
                 max_v0 = max_v0.max(x);
             }
         }
+        self.rebuild_lists();
         self.checkpoints
             .resize_with(checkpoints.len(), Checkpoint::default);
         let squeeze = sum_v0 > 0.0; // with V0 = 0 there is nothing to squeeze
@@ -206,22 +215,24 @@ impl Squeeze {
         let capacity = h * self.grid.cell * self.grid.cell;
         self.stats.gaps += 1;
         // Round 1, step 1: every cell with V ≥ C is full; those above C send.
+        // Only full and wet cells can hold `V ≥ C`, so only they are read.
         self.senders.clear();
         self.new_full.clear();
         let mut shrunk = false;
-        for iy in 0..self.grid.ny {
-            let row = (iy + 1) * self.w + 1;
-            for p in row..row + self.grid.nx {
-                let v = self.v[p];
-                if v >= capacity {
-                    if !self.full[p] {
-                        self.new_full.push(p);
-                    }
-                    if v > capacity {
-                        self.senders.push(p);
-                    }
-                } else if self.full[p] {
-                    shrunk = true;
+        for &p in &self.full_cells {
+            let v = self.v[p];
+            shrunk |= v < capacity;
+            if v > capacity {
+                self.senders.push(p);
+            }
+        }
+        let (v, full) = (&self.v, &self.full);
+        self.wet.retain(|&p| !full[p]);
+        for &p in &self.wet {
+            if v[p] >= capacity {
+                self.new_full.push(p);
+                if v[p] > capacity {
+                    self.senders.push(p);
                 }
             }
         }
@@ -230,6 +241,9 @@ impl Squeeze {
             for p in 0..self.v.len() {
                 self.full[p] = self.is_interior(p) && self.v[p] >= capacity;
             }
+            self.rebuild_lists();
+            self.senders.clear();
+            self.senders.extend(self.full_cells.iter().copied().filter(|&p| self.v[p] > capacity));
             self.rebuild_candidates_and_voids();
         } else {
             let new_full = std::mem::take(&mut self.new_full);
@@ -263,6 +277,10 @@ impl Squeeze {
                 let q = self.touched[k];
                 let d = std::mem::replace(&mut self.delta[q], 0.0);
                 if self.is_interior(q) {
+                    if !self.is_wet[q] {
+                        self.is_wet[q] = true;
+                        self.wet.push(q);
+                    }
                     self.v[q] += d;
                     if self.v[q] >= capacity {
                         self.new_full.push(q);
@@ -295,6 +313,7 @@ impl Squeeze {
     /// simple point, i.e. its non-full 4-neighbours are not connected
     /// around it, the only way the air can split.
     fn add_full(&mut self, cells: &[usize]) {
+        self.full_cells.extend_from_slice(cells);
         let mut may_split = false;
         for &p in cells {
             may_split |= !self.is_simple(p);
@@ -364,6 +383,24 @@ impl Squeeze {
                 self.cand.set(p, false);
             }
             self.void[p] = void;
+        }
+    }
+
+    /// Lists the full cells, and the wet ones: non-full cells with material.
+    fn rebuild_lists(&mut self) {
+        self.full_cells.clear();
+        self.wet.clear();
+        for p in 0..self.v.len() {
+            self.is_wet[p] = false;
+            if !self.interior[p] {
+                continue;
+            }
+            if self.full[p] {
+                self.full_cells.push(p);
+            } else if self.v[p] > 0.0 {
+                self.is_wet[p] = true;
+                self.wet.push(p);
+            }
         }
     }
 
