@@ -39,7 +39,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let cpu = cpu_start.and_then(|a| timplan::clock::thread_cpu_seconds().map(|b| b - a));
     let cpu_us_per_eval = cpu.map(|c| c * 1e6 / args.evals as f64);
     let st = ws.squeeze.stats;
-    let work = serde_json::json!({"gaps": st.gaps, "rounds": st.rounds, "senders": st.senders, "first_round_senders": st.first_round_senders, "kernel_entries": st.kernel_entries});
+    let work = serde_json::json!({"gaps": st.gaps, "rounds": st.rounds, "senders": st.senders, "first_round_senders": st.first_round_senders, "kernel_entries": st.kernel_entries, "floods": st.floods});
     if args.json {
         println!(
             "{}",

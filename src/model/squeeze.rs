@@ -47,6 +47,8 @@ pub struct SqueezeStats {
     /// Senders in the first round of a gap (every full cell above `C`).
     pub first_round_senders: u64,
     pub kernel_entries: u64,
+    /// Times the air was flooded again (a new full cell was not simple).
+    pub floods: u64,
 }
 
 /// Squeeze buffers for one grid.
@@ -60,6 +62,12 @@ pub struct Squeeze {
     delta: Vec<f64>,
     full: Vec<bool>,
     air: Vec<bool>,
+    /// For rows of at most 64 cells: full, void, open and air cells as one
+    /// word per padded row.
+    full_rows: Vec<u64>,
+    void_rows: Vec<u64>,
+    open_rows: Vec<u64>,
+    air_rows: Vec<u64>,
     void: Vec<bool>,
     /// True for the cells of the grid, false for the sink ring.
     interior: Vec<bool>,
@@ -96,6 +104,10 @@ impl Squeeze {
             delta: vec![0.0; n],
             full: vec![false; n],
             air: vec![false; n],
+            full_rows: vec![0; h],
+            void_rows: vec![0; h],
+            open_rows: vec![0; h],
+            air_rows: vec![0; h],
             void: vec![false; n],
             interior: (0..n)
                 .map(|p| {
@@ -139,6 +151,8 @@ impl Squeeze {
         self.v.iter_mut().for_each(|x| *x = 0.0);
         self.void.iter_mut().for_each(|x| *x = false);
         self.full.iter_mut().for_each(|x| *x = false);
+        self.full_rows.iter_mut().for_each(|x| *x = 0);
+        self.void_rows.iter_mut().for_each(|x| *x = 0);
         self.cand.clear();
         self.lost_mm3 = 0.0;
         self.sealed_cells = 0;
@@ -238,8 +252,12 @@ impl Squeeze {
         }
         if shrunk {
             // The gap rose (only before anything was full): rebuild it all.
+            self.full_rows.iter_mut().for_each(|r| *r = 0);
             for p in 0..self.v.len() {
                 self.full[p] = self.is_interior(p) && self.v[p] >= capacity;
+                if self.full[p] {
+                    self.mark_row_bits(p);
+                }
             }
             self.rebuild_lists();
             self.senders.clear();
@@ -318,6 +336,7 @@ impl Squeeze {
         for &p in cells {
             may_split |= !self.is_simple(p);
             self.full[p] = true;
+            self.mark_row_bits(p);
             // A void whose trapped material fills at a lower gap is full,
             // not a void, from now on (the void set is of non-full cells).
             self.void[p] = false;
@@ -332,6 +351,16 @@ impl Squeeze {
         }
         if may_split {
             self.flood_voids();
+        }
+    }
+
+    /// Keeps the row words of the full and void cells in step with `p`
+    /// turning full (rows of at most 64 cells only).
+    fn mark_row_bits(&mut self, p: usize) {
+        if self.w <= 64 {
+            let (y, bit) = (p / self.w, 1u64 << (p % self.w));
+            self.full_rows[y] |= bit;
+            self.void_rows[y] &= !bit;
         }
     }
 
@@ -375,6 +404,11 @@ impl Squeeze {
 
     /// Floods the air from the sink ring and records newly sealed voids.
     fn flood_voids(&mut self) {
+        self.stats.floods += 1;
+        if self.w <= 64 {
+            self.flood_voids_in_rows();
+            return;
+        }
         self.flood_air();
         for p in 0..self.v.len() {
             let void = self.is_interior(p) && !self.full[p] && !self.air[p];
@@ -383,6 +417,52 @@ impl Squeeze {
                 self.cand.set(p, false);
             }
             self.void[p] = void;
+        }
+    }
+
+    /// [`Squeeze::flood_voids`] for rows of at most 64 cells: the air as one
+    /// word per row, grown a whole row at a time (every run of open cells
+    /// that touches air in the rows above or below), sweeping down and up
+    /// until nothing changes.
+    fn flood_voids_in_rows(&mut self) {
+        let (w, h) = (self.w, self.h);
+        let all = u64::MAX >> (64 - w);
+        let inner = all & !1 & !(1 << (w - 1)); // columns 1..w−1: not the ring
+        let (air, open) = (&mut self.air_rows, &mut self.open_rows);
+        for y in 0..h {
+            open[y] = all & !self.full_rows[y];
+            air[y] = if y == 0 || y == h - 1 { all } else { open[y] & !inner };
+        }
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for y in (1..h - 1).chain((1..h - 1).rev()) {
+                let grown = fill_runs(air[y] | (air[y - 1] | air[y + 1]) & open[y], open[y]);
+                changed |= grown != air[y];
+                air[y] = grown;
+            }
+        }
+        for y in 1..h - 1 {
+            let void = open[y] & inner & !air[y];
+            let old = self.void_rows[y];
+            if void == old {
+                continue;
+            }
+            // Voids end only when the whole state is rebuilt (the gap rose).
+            let mut gone = old & !void;
+            while gone != 0 {
+                self.void[y * w + gone.trailing_zeros() as usize] = false;
+                gone &= gone - 1;
+            }
+            let mut sealed = void & !old;
+            while sealed != 0 {
+                let p = y * w + sealed.trailing_zeros() as usize;
+                sealed &= sealed - 1;
+                self.void[p] = true;
+                self.sealed_cells += 1;
+                self.cand.set(p, false);
+            }
+            self.void_rows[y] = void;
         }
     }
 
@@ -492,5 +572,62 @@ impl Squeeze {
             delta[q] += share * weight;
         }
         self.n_touched = n;
+    }
+}
+
+/// The bits of `open` in every run of consecutive `open` bits that holds a
+/// bit of `seed` (Kogge-Stone fills up and down: six doubling steps each).
+fn fill_runs(seed: u64, open: u64) -> u64 {
+    let (mut up, mut down) = (seed & open, seed & open);
+    let (mut pass_up, mut pass_down) = (open, open);
+    for shift in [1, 2, 4, 8, 16, 32] {
+        up |= pass_up & (up << shift);
+        pass_up &= pass_up << shift;
+        down |= pass_down & (down >> shift);
+        pass_down &= pass_down >> shift;
+    }
+    up | down
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fill_runs;
+
+    /// Each run of open bits by hand: kept whole when it holds a seed.
+    fn fill_by_runs(seed: u64, open: u64) -> u64 {
+        let mut out = 0;
+        let mut x = 0;
+        while x < 64 {
+            if open >> x & 1 == 0 {
+                x += 1;
+                continue;
+            }
+            let start = x;
+            while x < 64 && open >> x & 1 == 1 {
+                x += 1;
+            }
+            let run = (u64::MAX >> (64 - (x - start))) << start;
+            if seed & run != 0 {
+                out |= run;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn fill_runs_keeps_every_seeded_run_whole() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..20_000 {
+            let (open, seed) = (next() | next(), next() & next() & next());
+            assert_eq!(fill_runs(seed, open), fill_by_runs(seed, open), "open {open:#x} seed {seed:#x}");
+        }
+        assert_eq!(fill_runs(1, u64::MAX), u64::MAX);
+        assert_eq!(fill_runs(1 << 63, u64::MAX), u64::MAX);
     }
 }
