@@ -422,8 +422,8 @@ impl Squeeze {
 
     /// [`Squeeze::flood_voids`] for rows of at most 64 cells: the air as one
     /// word per row, grown a whole row at a time (every run of open cells
-    /// that touches air in the rows above or below), sweeping down and up
-    /// until nothing changes.
+    /// that touches air in the rows above or below); a row that grew puts
+    /// its neighbours back on the list, until nothing changes.
     fn flood_voids_in_rows(&mut self) {
         let (w, h) = (self.w, self.h);
         let all = u64::MAX >> (64 - w);
@@ -433,13 +433,23 @@ impl Squeeze {
             open[y] = all & !self.full_rows[y];
             air[y] = if y == 0 || y == h - 1 { all } else { open[y] & !inner };
         }
-        let mut changed = true;
-        while changed {
-            changed = false;
-            for y in (1..h - 1).chain((1..h - 1).rev()) {
-                let grown = fill_runs(air[y] | (air[y - 1] | air[y + 1]) & open[y], open[y]);
-                changed |= grown != air[y];
+        let (rows, listed) = (&mut self.stack, &mut self.air);
+        rows.clear();
+        for y in 1..h - 1 {
+            rows.push(y);
+            listed[y] = true;
+        }
+        while let Some(y) = rows.pop() {
+            listed[y] = false;
+            let grown = fill_runs(air[y] | (air[y - 1] | air[y + 1]) & open[y], open[y]);
+            if grown != air[y] {
                 air[y] = grown;
+                for next in [y - 1, y + 1] {
+                    if next >= 1 && next < h - 1 && !listed[next] {
+                        listed[next] = true;
+                        rows.push(next);
+                    }
+                }
             }
         }
         for y in 1..h - 1 {
