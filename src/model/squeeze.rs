@@ -601,7 +601,44 @@ fn fill_runs(seed: u64, open: u64) -> u64 {
 
 #[cfg(test)]
 mod tests {
-    use super::fill_runs;
+    use super::{Squeeze, fill_runs};
+    use crate::product::Grid;
+
+    /// The air flooded by rows and by the cell-by-cell flood agree on
+    /// random full cells (rings, blobs, scattered cells).
+    #[test]
+    fn both_air_floods_find_the_same_voids() {
+        let grid = Grid { nx: 40, ny: 23, cell: 0.5 };
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut with_voids = 0;
+        for case in 0..300 {
+            let mut by_rows = Squeeze::new(grid);
+            let density = 2 + case % 5; // about 1/8 to 5/8 of the cells full
+            for p in 0..by_rows.v.len() {
+                if by_rows.interior[p] && (next() % 8) < density as u64 {
+                    by_rows.full[p] = true;
+                    by_rows.mark_row_bits(p);
+                }
+            }
+            let mut by_cells = by_rows.clone();
+            by_rows.flood_voids_in_rows();
+            by_cells.flood_air();
+            for p in 0..by_cells.v.len() {
+                let void = by_cells.interior[p] && !by_cells.full[p] && !by_cells.air[p];
+                assert_eq!(by_rows.void[p], void, "case {case}, cell {p}");
+            }
+            let voids = by_rows.void.iter().filter(|&&v| v).count();
+            assert_eq!(by_rows.sealed_cells, voids, "case {case}");
+            with_voids += (voids > 0) as usize;
+        }
+        assert!(with_voids > 50, "only {with_voids} cases trap air");
+    }
 
     /// Each run of open bits by hand: kept whole when it holds a seed.
     fn fill_by_runs(seed: u64, open: u64) -> u64 {
