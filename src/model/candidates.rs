@@ -456,6 +456,17 @@ mod tests {
         out
     }
 
+    /// `got` (any order) and its `total` are the brute-force kernel `want`.
+    fn assert_kernel(mut got: Vec<(usize, f64)>, total: f64, want: Vec<(usize, f64)>, what: &str) {
+        got.sort_by_key(|e| e.0);
+        assert_eq!(got.len(), want.len(), "{what}");
+        for (g, e) in got.iter().zip(&want) {
+            assert_eq!(g.0, e.0, "{what}");
+            assert!((g.1 - e.1).abs() < 1e-15, "{what}");
+        }
+        assert!((total - want.iter().map(|e| e.1).sum::<f64>()).abs() < 1e-12, "{what}");
+    }
+
     #[test]
     fn kernel_matches_brute_force_on_wide_and_narrow_grids() {
         let mut near_hits = 0;
@@ -474,32 +485,17 @@ mod tests {
             // A sender is full, never a candidate itself.
             for p in (0..w * h).filter(|&p| !c.get(p)) {
                 if let Some(nk) = c.near_kernel(p) {
-                    let mut got: Vec<(usize, f64)> = (0..64)
+                    let got: Vec<(usize, f64)> = (0..64)
                         .filter(|&i| nk.bits >> i & 1 == 1)
                         .map(|i| ((p as isize + nk.offset[i]) as usize, nk.weight[i]))
                         .collect();
-                    got.sort_by_key(|e| e.0);
-                    let want = brute(&c, p);
-                    assert_eq!(got.len(), want.len(), "near kernel, grid {w}x{h}, cell {p}");
-                    for (g, e) in got.iter().zip(&want) {
-                        assert_eq!(g.0, e.0);
-                        assert!((g.1 - e.1).abs() < 1e-15);
-                    }
-                    assert!((nk.total - want.iter().map(|e| e.1).sum::<f64>()).abs() < 1e-12);
+                    assert_kernel(got, nk.total, brute(&c, p), &format!("window, grid {w}x{h}, cell {p}"));
                     near_hits += 1;
                 }
             }
             for p in (0..w * h).step_by(7) {
                 let total = c.kernel(p, &mut k);
-                let mut got = k.clone();
-                got.sort_by_key(|e| e.0);
-                let want = brute(&c, p);
-                assert_eq!(got.len(), want.len(), "grid {w}x{h}, cell {p}");
-                for (g, e) in got.iter().zip(&want) {
-                    assert_eq!(g.0, e.0);
-                    assert!((g.1 - e.1).abs() < 1e-15);
-                }
-                assert!((total - want.iter().map(|e| e.1).sum::<f64>()).abs() < 1e-12);
+                assert_kernel(k.clone(), total, brute(&c, p), &format!("grid {w}x{h}, cell {p}"));
             }
         }
         assert!(near_hits > 100, "the window path ran {near_hits} times");
