@@ -433,6 +433,8 @@ impl Squeeze {
             open[y] = all & !self.full_rows[y];
             air[y] = if y == 0 || y == h - 1 { all } else { open[y] & !inner };
         }
+        // The rows still to grow; `air` (the cell flags of the other flood)
+        // serves as their "listed" flags here.
         let (rows, listed) = (&mut self.stack, &mut self.air);
         rows.clear();
         for y in 1..h - 1 {
