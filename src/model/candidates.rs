@@ -52,6 +52,10 @@ struct Window {
     /// at exactly that distance, the cells in reach, and the weights.
     rings: Vec<(u64, u64)>,
     weight: Vec<[f64; 64]>,
+    /// For each `d_min²`: the summed weight of every pattern of one window
+    /// row, by `row · 2^side + pattern`, so that a kernel's total is one
+    /// look-up per row instead of a loop over its bits.
+    row_total: Vec<Vec<f64>>,
 }
 
 /// A sender's kernel read off a window: the candidates in reach as window
@@ -156,11 +160,10 @@ impl Candidates {
         let k = win.rings.iter().position(|&(ring, _)| bits & ring != 0)?;
         let bits = bits & win.rings[k].1;
         let weight = &win.weight[k];
+        let row_total = &win.row_total[k];
         let mut total = 0.0;
-        let mut b = bits;
-        while b != 0 {
-            total += weight[b.trailing_zeros() as usize & 63];
-            b &= b - 1;
+        for row in 0..side {
+            total += row_total[(row << side) | ((bits >> (side * row)) & ((1 << side) - 1)) as usize];
         }
         Some(NearKernel {
             bits,
@@ -411,10 +414,25 @@ impl Window {
             }
             weights.push(ws);
         }
+        let row_total = weights
+            .iter()
+            .map(|ws| {
+                (0..side * (1 << side))
+                    .map(|i| {
+                        let (row, pattern) = (i >> side, i & ((1 << side) - 1));
+                        (0..side)
+                            .filter(|&col| pattern >> col & 1 == 1)
+                            .map(|col| ws[row * side + col])
+                            .sum()
+                    })
+                    .collect()
+            })
+            .collect();
         Window {
             offset,
             rings,
             weight: weights,
+            row_total,
         }
     }
 }
