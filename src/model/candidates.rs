@@ -173,6 +173,23 @@ impl Candidates {
         })
     }
 
+    /// Writes every candidate cell to `out` in row order and returns how
+    /// many there are (`out` holds at least one slot per cell).
+    pub fn list(&self, out: &mut [usize]) -> usize {
+        let mut n = 0;
+        for y in 0..self.h {
+            for wi in 0..self.words {
+                let mut word = self.bits[(y + GUARD) * self.words + wi];
+                while word != 0 {
+                    out[n] = y * self.w + wi * 64 + word.trailing_zeros() as usize;
+                    n += 1;
+                    word &= word - 1;
+                }
+            }
+        }
+        n
+    }
+
     pub fn clear(&mut self) {
         self.bits.iter_mut().for_each(|b| *b = 0);
     }

@@ -285,15 +285,27 @@ impl Squeeze {
                 let excess = self.v[p] - capacity;
                 self.v[p] = capacity;
                 if excess > 0.0 {
-                    self.route(p, excess);
+                    if round == 0 {
+                        self.route::<false>(p, excess);
+                    } else {
+                        self.route::<true>(p, excess);
+                    }
                 }
             }
             self.senders = senders;
+            if round == 0 {
+                // Every full cell sent, so the receivers are (nearly) all
+                // the candidates: list those rather than each receipt.
+                self.n_touched = self.cand.list(&mut self.touched);
+            }
             // Next round, step 1: cells that received material may be full.
             self.new_full.clear();
             for k in 0..self.n_touched {
                 let q = self.touched[k];
                 let d = std::mem::replace(&mut self.delta[q], 0.0);
+                if d == 0.0 {
+                    continue; // a listed candidate that received nothing
+                }
                 if self.is_interior(q) {
                     if !self.is_wet[q] {
                         self.is_wet[q] = true;
@@ -547,7 +559,9 @@ impl Squeeze {
 
     /// Sends `excess` from full cell `p` to the candidates within
     /// `d_min + 3τ`, weights `exp(−(d − d_min)/τ)` normalised (spec §3 step 5).
-    fn route(&mut self, p: usize, excess: f64) {
+    /// `TRACK` lists each receiver in `touched` (the first round lists the
+    /// candidates instead).
+    fn route<const TRACK: bool>(&mut self, p: usize, excess: f64) {
         self.stats.senders += 1;
         if let Some(k) = self.cand.near_kernel(p) {
             // The common case: a sender at the front.
@@ -559,10 +573,12 @@ impl Squeeze {
                 let i = bits.trailing_zeros() as usize & 63;
                 bits &= bits - 1;
                 let q = p.wrapping_add_signed(k.offset[i]);
-                // Branch-free: the slot is kept only for a first receipt
-                // (a cell not yet touched holds +0.0; a receipt is positive).
-                touched[n] = q;
-                n += (delta[q].to_bits() == 0) as usize;
+                if TRACK {
+                    // Branch-free: the slot is kept only for a first receipt
+                    // (a cell not yet touched holds +0.0; a receipt is positive).
+                    touched[n] = q;
+                    n += (delta[q].to_bits() == 0) as usize;
+                }
                 delta[q] += share * k.weight[i];
             }
             self.n_touched = n;
@@ -579,8 +595,10 @@ impl Squeeze {
         let share = excess / total;
         let (delta, touched, mut n) = (&mut self.delta, &mut self.touched, self.n_touched);
         for &(q, weight) in &self.kernel {
-            touched[n] = q;
-            n += (delta[q].to_bits() == 0) as usize;
+            if TRACK {
+                touched[n] = q;
+                n += (delta[q].to_bits() == 0) as usize;
+            }
             delta[q] += share * weight;
         }
         self.n_touched = n;
