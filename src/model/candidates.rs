@@ -120,7 +120,9 @@ impl Candidates {
             h,
             words,
             bits: vec![0; words * (h + 2 * GUARD)],
-            xy: (0..w * h).map(|p| ((p % w) as u32, (p / w) as u32)).collect(),
+            xy: (0..w * h)
+                .map(|p| ((p % w) as u32, (p / w) as u32))
+                .collect(),
             weight_row,
             weights,
             span_row,
@@ -145,7 +147,12 @@ impl Candidates {
 
     /// [`Candidates::near_kernel`] in the window of half side `R`.
     #[inline(always)]
-    fn window_kernel<'a, const R: usize>(&'a self, win: &'a Window, sx: usize, sy: usize) -> Option<NearKernel<'a>> {
+    fn window_kernel<'a, const R: usize>(
+        &'a self,
+        win: &'a Window,
+        sx: usize,
+        sy: usize,
+    ) -> Option<NearKernel<'a>> {
         let side = 2 * R + 1;
         // One-word rows with `R` spare bits for the shift.
         if self.w + R > 64 {
@@ -163,7 +170,8 @@ impl Candidates {
         let row_total = &win.row_total[k];
         let mut total = 0.0;
         for row in 0..side {
-            total += row_total[(row << side) | ((bits >> (side * row)) & ((1 << side) - 1)) as usize];
+            total +=
+                row_total[(row << side) | ((bits >> (side * row)) & ((1 << side) - 1)) as usize];
         }
         Some(NearKernel {
             bits,
@@ -499,7 +507,10 @@ mod tests {
             assert_eq!(g.0, e.0, "{what}");
             assert!((g.1 - e.1).abs() < 1e-15, "{what}");
         }
-        assert!((total - want.iter().map(|e| e.1).sum::<f64>()).abs() < 1e-12, "{what}");
+        assert!(
+            (total - want.iter().map(|e| e.1).sum::<f64>()).abs() < 1e-12,
+            "{what}"
+        );
     }
 
     #[test]
@@ -524,13 +535,23 @@ mod tests {
                         .filter(|&i| nk.bits >> i & 1 == 1)
                         .map(|i| ((p as isize + nk.offset[i]) as usize, nk.weight[i]))
                         .collect();
-                    assert_kernel(got, nk.total, brute(&c, p), &format!("window, grid {w}x{h}, cell {p}"));
+                    assert_kernel(
+                        got,
+                        nk.total,
+                        brute(&c, p),
+                        &format!("window, grid {w}x{h}, cell {p}"),
+                    );
                     near_hits += 1;
                 }
             }
             for p in (0..w * h).step_by(7) {
                 let total = c.kernel(p, &mut k);
-                assert_kernel(k.clone(), total, brute(&c, p), &format!("grid {w}x{h}, cell {p}"));
+                assert_kernel(
+                    k.clone(),
+                    total,
+                    brute(&c, p),
+                    &format!("grid {w}x{h}, cell {p}"),
+                );
             }
         }
         assert!(near_hits > 100, "the window path ran {near_hits} times");

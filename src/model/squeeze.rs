@@ -261,7 +261,12 @@ impl Squeeze {
             }
             self.rebuild_lists();
             self.senders.clear();
-            self.senders.extend(self.full_cells.iter().copied().filter(|&p| self.v[p] > capacity));
+            self.senders.extend(
+                self.full_cells
+                    .iter()
+                    .copied()
+                    .filter(|&p| self.v[p] > capacity),
+            );
             self.rebuild_candidates_and_voids();
         } else {
             let new_full = std::mem::take(&mut self.new_full);
@@ -443,7 +448,11 @@ impl Squeeze {
         let (air, open) = (&mut self.air_rows, &mut self.open_rows);
         for y in 0..h {
             open[y] = all & !self.full_rows[y];
-            air[y] = if y == 0 || y == h - 1 { all } else { open[y] & !inner };
+            air[y] = if y == 0 || y == h - 1 {
+                all
+            } else {
+                open[y] & !inner
+            };
         }
         // The rows still to grow; `air` (the cell flags of the other flood)
         // serves as their "listed" flags here.
@@ -628,7 +637,11 @@ mod tests {
     /// random full cells (rings, blobs, scattered cells).
     #[test]
     fn both_air_floods_find_the_same_voids() {
-        let grid = Grid { nx: 40, ny: 23, cell: 0.5 };
+        let grid = Grid {
+            nx: 40,
+            ny: 23,
+            cell: 0.5,
+        };
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut next = move || {
             state ^= state << 13;
@@ -692,7 +705,11 @@ mod tests {
         };
         for _ in 0..20_000 {
             let (open, seed) = (next() | next(), next() & next() & next());
-            assert_eq!(fill_runs(seed, open), fill_by_runs(seed, open), "open {open:#x} seed {seed:#x}");
+            assert_eq!(
+                fill_runs(seed, open),
+                fill_by_runs(seed, open),
+                "open {open:#x} seed {seed:#x}"
+            );
         }
         assert_eq!(fill_runs(1, u64::MAX), u64::MAX);
         assert_eq!(fill_runs(1 << 63, u64::MAX), u64::MAX);
