@@ -154,17 +154,7 @@ pub fn check_program(
                 })
         })
         .collect();
-    // Leading moves that leave X and Y where the reader assumes them moved
-    // Z only, from wherever the head stood.
-    let unknown = moves
-        .iter()
-        .position(|c| match c {
-            Canon::Rapid { to } | Canon::Line { to, .. } | Canon::Arc { to, .. } => {
-                to[0] != 0.0 || to[1] != 0.0
-            }
-            _ => false,
-        })
-        .unwrap_or(moves.len());
+    let unknown = moves_from_unknown_xy(&moves);
     let zones = taboo_zones(product, profile);
     let keepout = check_keepout(
         &moves,
@@ -223,6 +213,22 @@ pub enum CheckProgramError {
     Profile(String),
     #[error(transparent)]
     Read(#[from] GcodeError),
+}
+
+/// How many leading moves start from wherever the head stood: those that
+/// leave X and Y where the reader assumes them moved Z only, up to the first
+/// that leaves X = Y = 0. Their positions are not known, so checks and
+/// timing start after them.
+pub fn moves_from_unknown_xy(moves: &[Canon]) -> usize {
+    moves
+        .iter()
+        .position(|c| match c {
+            Canon::Rapid { to } | Canon::Line { to, .. } | Canon::Arc { to, .. } => {
+                to[0] != 0.0 || to[1] != 0.0
+            }
+            _ => false,
+        })
+        .unwrap_or(moves.len())
 }
 
 fn feed_of(c: &Canon) -> Option<f64> {

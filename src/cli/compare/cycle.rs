@@ -157,14 +157,6 @@ fn rescaled(moves: &[Canon], k: f64, profile: &Profile) -> (Vec<Canon>, usize) {
 /// moves up to the first one that leaves X = Y = 0 start from wherever the
 /// head stood, so timing starts after it.
 fn timed_from(moves: &[Canon]) -> usize {
-    let unknown = moves
-        .iter()
-        .position(|c| match c {
-            Canon::Rapid { to } | Canon::Line { to, .. } | Canon::Arc { to, .. } => {
-                to[0] != 0.0 || to[1] != 0.0
-            }
-            _ => false,
-        })
-        .unwrap_or(moves.len());
+    let unknown = timplan::machine::program_check::moves_from_unknown_xy(moves);
     (unknown + 1).min(moves.len())
 }
