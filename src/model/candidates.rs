@@ -16,6 +16,11 @@ const TABLE_D2: usize = 1024;
 /// Empty rows above and below the grid, so that searches within the
 /// tables' reach (`d_min < 32` plus `3τ`) never test for the edge.
 const GUARD: usize = 34;
+/// Half side of the near window, and the `d_min²` it decides.
+const WINDOW_R: usize = 3;
+const WINDOW_RINGS: usize = 4;
+/// Words of a packed annulus (see [`Annulus`]).
+const ANNULUS_WORDS: usize = 2;
 
 /// Candidate flags of a padded grid, one bit per cell.
 #[derive(Debug, Clone)]
@@ -35,14 +40,50 @@ pub struct Candidates {
     /// `dx² + dy² ≤ max_d2`, so every candidate inside it is in reach.
     span_row: Vec<usize>,
     spans: Vec<i64>,
-    /// The windows of [`Candidates::near_kernel`]: 5×5, then 7×7.
-    windows: [Window; 2],
+    /// The 7×7 window of [`Candidates::near_kernel`].
+    window: Window,
+    /// The packed annulus of every `d2min` below its length, for senders
+    /// the windows cannot decide.
+    annuli: Vec<Annulus>,
 }
 
-/// A square window around a sender that holds its whole kernel when its
-/// nearest candidate is close: bit `i = (dy + r)·side + dx + r`, at most
-/// 64 bits. Each `d_min²` the window can decide has a ring (the cells at
-/// exactly that `d²`), the cells in reach and their weights.
+/// The kernel cells of one `d_min²` for one-word rows: every cell with
+/// `d_min² ≤ d² ≤ max_d2`, as pieces of rows. Nothing lies nearer than
+/// `d_min`, so these pieces hold every candidate in reach. A sender's
+/// candidates in the pieces, packed side by side, are at most
+/// `64·ANNULUS_WORDS` bits: the kernel is read with one bit loop per word
+/// instead of one per row. Pieces are in the order the row search reads
+/// rows (the sender's row, then above and below at each `|dy|`, each left
+/// to right), so the weights are summed in the same order as
+/// [`Candidates::kernel`] sums them.
+#[derive(Debug, Clone)]
+struct Annulus {
+    /// The runs of word 0, then those of word 1 from `split` on.
+    pieces: Vec<Piece>,
+    split: usize,
+    /// Grid offset `dy·w + dx` and weight of every packed bit.
+    offset: [isize; 64 * ANNULUS_WORDS],
+    weight: [f64; 64 * ANNULUS_WORDS],
+}
+
+/// A run of consecutive cells of one row of an [`Annulus`].
+#[derive(Debug, Clone, Copy)]
+struct Piece {
+    /// One bit per cell of the run.
+    mask: u64,
+    /// Row offset from the sender's row.
+    dy: i32,
+    /// `dx` of the run's first cell.
+    dx: i32,
+    /// The run's first bit within its packed word (runs never straddle).
+    pos: u32,
+}
+
+/// The 7×7 window around a sender, which holds its whole kernel when its
+/// nearest candidate is close: bit `i = (dy + 3)·7 + dx + 3`. It decides
+/// the four `d_min²` whose reach stays inside it (1, 2, 4 and 5): each has
+/// a ring (the cells at exactly that `d²`), the cells in reach and their
+/// weights.
 #[derive(Debug, Clone)]
 struct Window {
     /// Grid offset `dy·w + dx` of every bit (64 entries, so that a bit
@@ -50,12 +91,12 @@ struct Window {
     offset: [isize; 64],
     /// For each `d_min²` the window decides, in increasing order: the cells
     /// at exactly that distance, the cells in reach, and the weights.
-    rings: Vec<(u64, u64)>,
-    weight: Vec<[f64; 64]>,
-    /// For each `d_min²`: the summed weight of every pattern of one window
-    /// row, by `row · 2^side + pattern`, so that a kernel's total is one
-    /// look-up per row instead of a loop over its bits.
-    row_total: Vec<Vec<f64>>,
+    rings: [(u64, u64); WINDOW_RINGS],
+    weight: [[f64; 64]; WINDOW_RINGS],
+    /// The summed weight of every pattern of one window row, by
+    /// `ring · 1024 + row · 128 + pattern`, so that a kernel's total is
+    /// one look-up per row instead of a loop over its bits.
+    row_total: Vec<f64>,
 }
 
 /// A sender's kernel read off a window: the candidates in reach as window
@@ -66,6 +107,26 @@ pub struct NearKernel<'a> {
     pub weight: &'a [f64; 64],
     pub offset: &'a [isize; 64],
     pub total: f64,
+}
+
+/// A sender's kernel as packed annulus bits (see [`Annulus`]): the
+/// candidates in reach, their grid offsets and weights by bit, and the
+/// weights' sum.
+#[derive(Debug, Clone, Copy)]
+pub struct PackedKernel<'a> {
+    pub bits: [u64; ANNULUS_WORDS],
+    pub weight: &'a [f64; 64 * ANNULUS_WORDS],
+    pub offset: &'a [isize; 64 * ANNULUS_WORDS],
+    pub total: f64,
+}
+
+/// The kernel of a sender that the windows did not decide.
+#[derive(Debug, Clone, Copy)]
+pub enum FarKernel<'a> {
+    Packed(PackedKernel<'a>),
+    /// Written to the caller's list, with the weights' sum (0 when there
+    /// is no candidate at all).
+    Listed(f64),
 }
 
 impl Candidates {
@@ -111,10 +172,11 @@ impl Candidates {
         }
         span_row.push(spans.len());
         let weight_of = |d2min: usize, d2: usize| weights[weight_row[d2min] + d2 - d2min];
-        let windows = [
-            Window::new(2, w, &max_d2, weight_of),
-            Window::new(3, w, &max_d2, weight_of),
-        ];
+        let window = Window::new(w, &max_d2, weight_of);
+        let span_of = |d2min: usize| &spans[span_row[d2min]..span_row[d2min + 1]];
+        let annuli = (0..TABLE_D2)
+            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), weight_of))
+            .collect();
         Candidates {
             w,
             h,
@@ -127,7 +189,8 @@ impl Candidates {
             weights,
             span_row,
             spans,
-            windows,
+            window,
+            annuli,
         }
     }
 
@@ -141,41 +204,46 @@ impl Candidates {
             return None;
         }
         let (sx, sy) = self.xy(p);
-        self.window_kernel::<2>(&self.windows[0], sx, sy)
-            .or_else(|| self.window_kernel::<3>(&self.windows[1], sx, sy))
+        self.window_kernel(sx, sy)
     }
 
-    /// [`Candidates::near_kernel`] in the window of half side `R`.
+    /// [`Candidates::near_kernel`] off the 7×7 window.
     #[inline(always)]
-    fn window_kernel<'a, const R: usize>(
-        &'a self,
-        win: &'a Window,
-        sx: usize,
-        sy: usize,
-    ) -> Option<NearKernel<'a>> {
-        let side = 2 * R + 1;
+    fn window_kernel(&self, sx: usize, sy: usize) -> Option<NearKernel<'_>> {
+        const R: usize = WINDOW_R;
+        const SIDE: usize = 2 * R + 1;
         // One-word rows with `R` spare bits for the shift.
         if self.w + R > 64 {
             return None;
         }
+        let win = &self.window;
         let mut bits = 0u64;
-        for k in 0..side {
+        for k in 0..SIDE {
             // Rows off the grid hold nothing.
             let row = self.bits[sy + GUARD + k - R];
-            bits |= (((row << R) >> sx) & ((1 << side) - 1)) << (side * k);
+            bits |= (((row << R) >> sx) & ((1 << SIDE) - 1)) << (SIDE * k);
         }
-        let k = win.rings.iter().position(|&(ring, _)| bits & ring != 0)?;
+        // The first ring that holds a candidate, without a branch per ring.
+        let hits = win
+            .rings
+            .iter()
+            .enumerate()
+            .fold(0u32, |m, (k, &(ring, _))| {
+                m | ((bits & ring != 0) as u32) << k
+            });
+        if hits == 0 {
+            return None;
+        }
+        let k = hits.trailing_zeros() as usize % WINDOW_RINGS;
         let bits = bits & win.rings[k].1;
-        let weight = &win.weight[k];
-        let row_total = &win.row_total[k];
+        let row_total = &win.row_total[k << 10..(k + 1) << 10];
         let mut total = 0.0;
-        for row in 0..side {
-            total +=
-                row_total[(row << side) | ((bits >> (side * row)) & ((1 << side) - 1)) as usize];
+        for row in 0..SIDE {
+            total += row_total[(row << 7) | ((bits >> (SIDE * row)) & ((1 << SIDE) - 1)) as usize];
         }
         Some(NearKernel {
             bits,
-            weight,
+            weight: &win.weight[k],
             offset: &win.offset,
             total,
         })
@@ -294,10 +362,30 @@ impl Candidates {
     pub fn kernel(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
         kernel.clear();
         if self.words == 1 {
-            if let Some(total) = self.kernel_one_word(p, kernel) {
-                return total;
+            if let Some(d2min) = self.nearest_d2_one_word(p) {
+                return self.list_one_word(p, d2min, kernel);
             }
         }
+        self.list_wide(p, kernel)
+    }
+
+    /// The kernel of `p` when [`Candidates::near_kernel`] gave none: packed
+    /// when `d_min²` has an annulus, otherwise written to `kernel`.
+    pub fn far_kernel<'a>(&'a self, p: usize, kernel: &mut Vec<(usize, f64)>) -> FarKernel<'a> {
+        kernel.clear();
+        if self.words == 1 {
+            if let Some(d2min) = self.nearest_d2_one_word(p) {
+                if let Some(ann) = self.annuli.get(d2min) {
+                    return FarKernel::Packed(self.packed(p, ann));
+                }
+                return FarKernel::Listed(self.list_one_word(p, d2min, kernel));
+            }
+        }
+        FarKernel::Listed(self.list_wide(p, kernel))
+    }
+
+    /// [`Candidates::kernel`] for any grid.
+    fn list_wide(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
         let Some(d2min) = self.nearest_d2(p) else {
             return 0.0;
         };
@@ -344,13 +432,11 @@ impl Candidates {
         total
     }
 
-    /// [`Candidates::kernel`] for one-word rows and `d2min < TABLE_D2`:
-    /// the search reads rows outward until the row offset alone is past the
-    /// best distance, then the kernel reads the rows in reach through masks
-    /// that are exact, so every bit left is a candidate in reach; weights
-    /// are table look-ups. `None` (nothing written) when `d_min` is beyond
-    /// the tables or there is no candidate.
-    fn kernel_one_word(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> Option<f64> {
+    /// For one-word rows: `d_min²` of `p`, searching rows outward until the
+    /// row offset alone is past the best distance. `None` when `d_min` is
+    /// beyond the tables or there is no candidate.
+    #[inline(always)]
+    fn nearest_d2_one_word(&self, p: usize) -> Option<usize> {
         // A row with no candidate: farther than anything in the tables.
         const EMPTY: usize = 1 << 20;
         let (sx, sy) = self.xy(p);
@@ -373,10 +459,49 @@ impl Candidates {
             best = best.min(in_row(self.bits[g - dy] | self.bits[g + dy]) + dy * dy);
             dy += 1;
         }
-        if best >= TABLE_D2 {
-            return None;
+        (best < TABLE_D2).then_some(best)
+    }
+
+    /// The kernel of `p` with `d_min² = d2min` packed from its annulus.
+    #[inline(always)]
+    fn packed<'a>(&'a self, p: usize, ann: &'a Annulus) -> PackedKernel<'a> {
+        let (sx, sy) = self.xy(p);
+        let g = sy + GUARD;
+        // A run starting at column `sx + dx` is the low bits of its row
+        // rotated right by that much: the annulus exists only when
+        // `w + |dx| ≤ 64`, so the bits rotated in from either end are
+        // columns at or past `w`, which hold nothing.
+        let run = |pc: &Piece| {
+            let row = self.bits[g.wrapping_add_signed(pc.dy as isize)];
+            (row.rotate_right((sx as u32).wrapping_add(pc.dx as u32)) & pc.mask) << pc.pos
+        };
+        let (low, high) = ann.pieces.split_at(ann.split);
+        let bits = [
+            low.iter().fold(0, |acc, pc| acc | run(pc)),
+            high.iter().fold(0, |acc, pc| acc | run(pc)),
+        ];
+        let mut total = 0.0;
+        for (k, &word) in bits.iter().enumerate() {
+            let mut word = word;
+            while word != 0 {
+                total += ann.weight[(k * 64 + word.trailing_zeros() as usize) % 128];
+                word &= word - 1;
+            }
         }
-        let d2min = best;
+        PackedKernel {
+            bits,
+            weight: &ann.weight,
+            offset: &ann.offset,
+            total,
+        }
+    }
+
+    /// The kernel of `p` with `d_min² = d2min < TABLE_D2` for one-word
+    /// rows: reads the rows in reach through masks that are exact, so every
+    /// bit left is a candidate in reach; weights are table look-ups.
+    fn list_one_word(&self, p: usize, d2min: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
+        let (sx, sy) = self.xy(p);
+        let g = sy + GUARD;
         let weights = &self.weights[self.weight_row[d2min]..];
         let spans = &self.spans[self.span_row[d2min]..self.span_row[d2min + 1]];
         let reach = spans.len() - 1; // < GUARD: d_min < 32
@@ -404,16 +529,74 @@ impl Candidates {
                 }
             }
         }
-        Some(total)
+        total
+    }
+}
+
+impl Annulus {
+    /// The annulus of `d2min` (with its kernel's row half-widths `spans`,
+    /// as in [`Candidates`]) on a grid `w` wide, or `None` when it takes
+    /// more than `ANNULUS_WORDS` words or `w + |dx|` passes 64.
+    fn new(
+        d2min: usize,
+        w: usize,
+        spans: &[i64],
+        weight: impl Fn(usize, usize) -> f64,
+    ) -> Option<Annulus> {
+        let mut ann = Annulus {
+            pieces: Vec::new(),
+            split: 0,
+            offset: [0; 64 * ANNULUS_WORDS],
+            weight: [0.0; 64 * ANNULUS_WORDS],
+        };
+        let mut pos = 0;
+        for (dy, &span) in spans.iter().enumerate() {
+            let dy = dy as i64;
+            if w + span as usize > 64 {
+                return None;
+            }
+            for dy in if dy == 0 { vec![0] } else { vec![-dy, dy] } {
+                // The row's cells at `d² ≥ d2min`, as runs left to right.
+                let cells: Vec<i64> = (-span..=span)
+                    .filter(|dx| (dx * dx + dy * dy) as usize >= d2min)
+                    .collect();
+                for run in cells.chunk_by(|a, b| b - a == 1) {
+                    let len = run.len();
+                    if pos % 64 + len > 64 {
+                        pos = pos.next_multiple_of(64); // runs never straddle
+                    }
+                    if pos + len > 64 * ANNULUS_WORDS {
+                        return None;
+                    }
+                    if pos >= 64 && ann.split == 0 {
+                        ann.split = ann.pieces.len();
+                    }
+                    ann.pieces.push(Piece {
+                        mask: u64::MAX >> (64 - len),
+                        dy: dy as i32,
+                        dx: run[0] as i32,
+                        pos: (pos % 64) as u32,
+                    });
+                    for &dx in run {
+                        ann.offset[pos] = (dy * w as i64 + dx) as isize;
+                        ann.weight[pos] = weight(d2min, (dx * dx + dy * dy) as usize);
+                        pos += 1;
+                    }
+                }
+            }
+        }
+        if pos <= 64 {
+            ann.split = ann.pieces.len();
+        }
+        Some(ann)
     }
 }
 
 impl Window {
-    /// The window of half side `r`: it decides every `d_min²` whose reach
-    /// (`d² ≤ max_d2`) stays inside it.
-    fn new(r: usize, w: usize, max_d2: &[usize], weight: impl Fn(usize, usize) -> f64) -> Window {
-        let side = 2 * r + 1;
-        assert!(side * side <= 64, "a window is at most 64 bits");
+    /// The window: it decides every `d_min²` whose reach (`d² ≤ max_d2`)
+    /// stays inside it.
+    fn new(w: usize, max_d2: &[usize], weight: impl Fn(usize, usize) -> f64) -> Window {
+        let (r, side) = (WINDOW_R, 2 * WINDOW_R + 1);
         let cells: Vec<(i64, i64)> = (0..side * side)
             .map(|i| ((i % side) as i64 - r as i64, (i / side) as i64 - r as i64))
             .collect();
@@ -422,7 +605,13 @@ impl Window {
         for (o, &(dx, dy)) in offset.iter_mut().zip(&cells) {
             *o = (dy * w as i64 + dx) as isize;
         }
-        let (mut rings, mut weights) = (Vec::new(), Vec::new());
+        let mut win = Window {
+            offset,
+            rings: [(0, 0); WINDOW_RINGS],
+            weight: [[0.0; 64]; WINDOW_RINGS],
+            row_total: vec![0.0; WINDOW_RINGS << 10],
+        };
+        let mut k = 0;
         // A cell just outside the window is (r + 1, 0), at d² = (r + 1)².
         for d2min in (1..max_d2.len()).take_while(|&d2min| max_d2[d2min] < (r + 1) * (r + 1)) {
             let ring = mask(&cells, |c| d2_of(c) == d2min);
@@ -430,35 +619,25 @@ impl Window {
                 continue; // no cell at this distance (not a sum of two squares)
             }
             let reach = mask(&cells, |c| (1..=max_d2[d2min]).contains(&d2_of(c)));
-            rings.push((ring, reach));
-            let mut ws = [0.0; 64];
+            win.rings[k] = (ring, reach);
+            let ws = &mut win.weight[k];
             for (i, &c) in cells.iter().enumerate() {
                 if reach >> i & 1 == 1 {
                     ws[i] = weight(d2min, d2_of(c));
                 }
             }
-            weights.push(ws);
+            for row in 0..side {
+                for pattern in 0..1 << side {
+                    win.row_total[k << 10 | row << 7 | pattern] = (0..side)
+                        .filter(|&col| pattern >> col & 1 == 1)
+                        .map(|col| ws[row * side + col])
+                        .sum();
+                }
+            }
+            k += 1;
         }
-        let row_total = weights
-            .iter()
-            .map(|ws| {
-                (0..side * (1 << side))
-                    .map(|i| {
-                        let (row, pattern) = (i >> side, i & ((1 << side) - 1));
-                        (0..side)
-                            .filter(|&col| pattern >> col & 1 == 1)
-                            .map(|col| ws[row * side + col])
-                            .sum()
-                    })
-                    .collect()
-            })
-            .collect();
-        Window {
-            offset,
-            rings,
-            weight: weights,
-            row_total,
-        }
+        assert_eq!(k, WINDOW_RINGS, "the window decides d_min² 1, 2, 4 and 5");
+        win
     }
 }
 
@@ -515,7 +694,7 @@ mod tests {
 
     #[test]
     fn kernel_matches_brute_force_on_wide_and_narrow_grids() {
-        let mut near_hits = 0;
+        let (mut near_hits, mut packed_hits) = (0, 0);
         for (w, h) in [(9, 7), (70, 40), (130, 12), (62, 30), (50, 40), (59, 20)] {
             let mut c = Candidates::new(w, h);
             let mut seed = 12345u64;
@@ -544,6 +723,24 @@ mod tests {
                     near_hits += 1;
                 }
             }
+            // The kernels of senders beyond the window: packed when their
+            // `d_min²` has an annulus, listed otherwise.
+            for p in (0..w * h).filter(|&p| !c.get(p) && c.near_kernel(p).is_none()) {
+                let what = format!("far, grid {w}x{h}, cell {p}");
+                match c.far_kernel(p, &mut k) {
+                    FarKernel::Packed(pk) => {
+                        let got: Vec<(usize, f64)> = (0..128)
+                            .filter(|&i| pk.bits[i / 64] >> (i % 64) & 1 == 1)
+                            .map(|i| ((p as isize + pk.offset[i]) as usize, pk.weight[i]))
+                            .collect();
+                        assert_kernel(got, pk.total, brute(&c, p), &what);
+                        packed_hits += 1;
+                    }
+                    FarKernel::Listed(total) => {
+                        assert_kernel(k.clone(), total, brute(&c, p), &what)
+                    }
+                }
+            }
             for p in (0..w * h).step_by(7) {
                 let total = c.kernel(p, &mut k);
                 assert_kernel(
@@ -555,5 +752,6 @@ mod tests {
             }
         }
         assert!(near_hits > 100, "the window path ran {near_hits} times");
+        assert!(packed_hits > 100, "the packed path ran {packed_hits} times");
     }
 }

@@ -8,7 +8,7 @@
 //!
 //! All buffers live in [`Squeeze`] and are reused between evaluations.
 
-use super::candidates::Candidates;
+use super::candidates::{Candidates, FarKernel};
 use crate::product::Grid;
 
 /// A gap is settled when the total excess is at most this share of `Σ V0`.
@@ -576,24 +576,37 @@ impl Squeeze {
             // The common case: a sender at the front.
             self.stats.kernel_entries += k.bits.count_ones() as u64;
             let share = excess / k.total;
-            let (delta, touched, mut n) = (&mut self.delta, &mut self.touched, self.n_touched);
-            let mut bits = k.bits;
-            while bits != 0 {
-                let i = bits.trailing_zeros() as usize & 63;
-                bits &= bits - 1;
-                let q = p.wrapping_add_signed(k.offset[i]);
-                if TRACK {
-                    // Branch-free: the slot is kept only for a first receipt
-                    // (a cell not yet touched holds +0.0; a receipt is positive).
-                    touched[n] = q;
-                    n += (delta[q].to_bits() == 0) as usize;
-                }
-                delta[q] += share * k.weight[i];
-            }
-            self.n_touched = n;
+            self.n_touched = scatter::<TRACK, 64>(
+                &mut self.delta,
+                &mut self.touched,
+                self.n_touched,
+                p,
+                share,
+                &[k.bits],
+                k.offset,
+                k.weight,
+            );
             return;
         }
-        let total = self.cand.kernel(p, &mut self.kernel);
+        let total = match self.cand.far_kernel(p, &mut self.kernel) {
+            FarKernel::Packed(k) => {
+                self.stats.kernel_entries +=
+                    k.bits.iter().map(|b| b.count_ones() as u64).sum::<u64>();
+                let share = excess / k.total;
+                self.n_touched = scatter::<TRACK, 128>(
+                    &mut self.delta,
+                    &mut self.touched,
+                    self.n_touched,
+                    p,
+                    share,
+                    &k.bits,
+                    k.offset,
+                    k.weight,
+                );
+                return;
+            }
+            FarKernel::Listed(total) => total,
+        };
         self.stats.kernel_entries += self.kernel.len() as u64;
         if self.kernel.is_empty() {
             // Unreachable (a full region always borders air), but never
@@ -612,6 +625,40 @@ impl Squeeze {
         }
         self.n_touched = n;
     }
+}
+
+/// Adds `share ×` the weight of every set bit of `words` (bit `i` of
+/// word `k` is entry `64k + i` of the tables) to `delta` at `p` plus the
+/// entry's offset. `TRACK` lists each first receipt in `touched` from
+/// slot `n`; returns the new count.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn scatter<const TRACK: bool, const N: usize>(
+    delta: &mut [f64],
+    touched: &mut [usize],
+    mut n: usize,
+    p: usize,
+    share: f64,
+    words: &[u64],
+    offset: &[isize; N],
+    weight: &[f64; N],
+) -> usize {
+    for (k, &word) in words.iter().enumerate() {
+        let mut bits = word;
+        while bits != 0 {
+            let i = (k * 64 + bits.trailing_zeros() as usize) % N;
+            bits &= bits - 1;
+            let q = p.wrapping_add_signed(offset[i]);
+            if TRACK {
+                // Branch-free: the slot is kept only for a first receipt
+                // (a cell not yet touched holds +0.0; a receipt is positive).
+                touched[n] = q;
+                n += (delta[q].to_bits() == 0) as usize;
+            }
+            delta[q] += share * weight[i];
+        }
+    }
+    n
 }
 
 /// The bits of `open` in every run of consecutive `open` bits that holds a
