@@ -361,10 +361,10 @@ impl Candidates {
     /// sum (0 when there is no candidate at all).
     pub fn kernel(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
         kernel.clear();
-        if self.words == 1 {
-            if let Some(d2min) = self.nearest_d2_one_word(p) {
-                return self.list_one_word(p, d2min, kernel);
-            }
+        if self.words == 1
+            && let Some(d2min) = self.nearest_d2_one_word(p)
+        {
+            return self.list_one_word(p, d2min, kernel);
         }
         self.list_wide(p, kernel)
     }
@@ -373,13 +373,13 @@ impl Candidates {
     /// when `d_min²` has an annulus, otherwise written to `kernel`.
     pub fn far_kernel<'a>(&'a self, p: usize, kernel: &mut Vec<(usize, f64)>) -> FarKernel<'a> {
         kernel.clear();
-        if self.words == 1 {
-            if let Some(d2min) = self.nearest_d2_one_word(p) {
-                if let Some(ann) = self.annuli.get(d2min) {
-                    return FarKernel::Packed(self.packed(p, ann));
-                }
-                return FarKernel::Listed(self.list_one_word(p, d2min, kernel));
-            }
+        if self.words == 1
+            && let Some(d2min) = self.nearest_d2_one_word(p)
+        {
+            return match self.annuli.get(d2min) {
+                Some(ann) => FarKernel::Packed(self.packed(p, ann)),
+                None => FarKernel::Listed(self.list_one_word(p, d2min, kernel)),
+            };
         }
         FarKernel::Listed(self.list_wide(p, kernel))
     }
