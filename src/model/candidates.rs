@@ -19,6 +19,7 @@ const GUARD: usize = 34;
 /// Half side of the near window, and the `d_min²` it decides.
 const WINDOW_R: usize = 3;
 const WINDOW_RINGS: usize = 4;
+const WINDOW_NEAREST: usize = 4;
 /// Words of a packed annulus (see [`Annulus`]).
 const ANNULUS_WORDS: usize = 2;
 
@@ -93,6 +94,9 @@ struct Window {
     /// at exactly that distance, the cells in reach, and the weights.
     rings: [(u64, u64); WINDOW_RINGS],
     weight: [[f64; 64]; WINDOW_RINGS],
+    /// The rings of the `d_min²` the window decides but whose reach
+    /// leaves it (8, 9, 10 and 13: the cells outside lie at `d² ≥ 16`).
+    nearest: [(u64, usize); WINDOW_NEAREST],
     /// The summed weight of every pattern of one window row, by
     /// `ring · 1024 + row · 128 + pattern`, so that a kernel's total is
     /// one look-up per row instead of a loop over its bits.
@@ -120,13 +124,25 @@ pub struct PackedKernel<'a> {
     pub total: f64,
 }
 
-/// The kernel of a sender that the windows did not decide.
+/// The kernel of a sender, in the form its distance from the front allows.
 #[derive(Debug, Clone, Copy)]
-pub enum FarKernel<'a> {
+pub enum Kernel<'a> {
+    Near(NearKernel<'a>),
     Packed(PackedKernel<'a>),
     /// Written to the caller's list, with the weights' sum (0 when there
     /// is no candidate at all).
     Listed(f64),
+}
+
+/// What the 7×7 window decides for a sender.
+enum Windowed<'a> {
+    /// `d_min² ≤ 5`: the whole kernel is inside the window.
+    Kernel(NearKernel<'a>),
+    /// `d_min²` is known (below 16, the nearest cell outside the window),
+    /// but its reach leaves the window.
+    Nearest(usize),
+    /// Nothing within the window nearer than its edge.
+    Beyond,
 }
 
 impl Candidates {
@@ -194,28 +210,37 @@ impl Candidates {
         }
     }
 
-    /// The kernel of `p` read off a window around it, when its nearest
-    /// candidate is close enough for the window to hold everything in reach
-    /// (`d_min² ≤ 2` for 5×5, `≤ 5` for 7×7). `None` otherwise, or when
-    /// rows are too wide for the window's shifts.
-    #[inline]
-    pub fn near_kernel(&self, p: usize) -> Option<NearKernel<'_>> {
-        if self.words != 1 {
-            return None;
+    /// The kernel of `p` (spec §3 step 5): off the 7×7 window when it
+    /// decides `d_min`, packed from its annulus when `d_min²` has one,
+    /// otherwise written to `list`.
+    #[inline(always)]
+    pub fn kernel_of<'a>(&'a self, p: usize, list: &mut Vec<(usize, f64)>) -> Kernel<'a> {
+        if self.words == 1 {
+            let d2min = match self.window_kernel(p) {
+                Windowed::Kernel(k) => return Kernel::Near(k),
+                Windowed::Nearest(d2min) => Some(d2min),
+                Windowed::Beyond => self.nearest_d2_one_word(p),
+            };
+            if let Some(d2min) = d2min {
+                return match self.annuli.get(d2min) {
+                    Some(ann) => Kernel::Packed(self.packed(p, ann)),
+                    None => Kernel::Listed(self.list_one_word(p, d2min, list)),
+                };
+            }
         }
-        let (sx, sy) = self.xy(p);
-        self.window_kernel(sx, sy)
+        Kernel::Listed(self.list_wide(p, list))
     }
 
-    /// [`Candidates::near_kernel`] off the 7×7 window.
+    /// What the 7×7 window around `p` decides.
     #[inline(always)]
-    fn window_kernel(&self, sx: usize, sy: usize) -> Option<NearKernel<'_>> {
+    fn window_kernel(&self, p: usize) -> Windowed<'_> {
         const R: usize = WINDOW_R;
         const SIDE: usize = 2 * R + 1;
         // One-word rows with `R` spare bits for the shift.
         if self.w + R > 64 {
-            return None;
+            return Windowed::Beyond;
         }
+        let (sx, sy) = self.xy(p);
         let win = &self.window;
         let mut bits = 0u64;
         for k in 0..SIDE {
@@ -227,21 +252,24 @@ impl Candidates {
         let hits = win
             .rings
             .iter()
+            .map(|r| r.0)
+            .chain(win.nearest.iter().map(|n| n.0))
             .enumerate()
-            .fold(0u32, |m, (k, &(ring, _))| {
-                m | ((bits & ring != 0) as u32) << k
-            });
-        if hits == 0 {
-            return None;
+            .fold(0u32, |m, (k, ring)| m | ((bits & ring != 0) as u32) << k);
+        let k = hits.trailing_zeros() as usize;
+        if k >= WINDOW_RINGS {
+            return match win.nearest.get(k - WINDOW_RINGS) {
+                Some(n) => Windowed::Nearest(n.1),
+                None => Windowed::Beyond,
+            };
         }
-        let k = hits.trailing_zeros() as usize % WINDOW_RINGS;
         let bits = bits & win.rings[k].1;
         let row_total = &win.row_total[k << 10..(k + 1) << 10];
         let mut total = 0.0;
         for row in 0..SIDE {
             total += row_total[(row << 7) | ((bits >> (SIDE * row)) & ((1 << SIDE) - 1)) as usize];
         }
-        Some(NearKernel {
+        Windowed::Kernel(NearKernel {
             bits,
             weight: &win.weight[k],
             offset: &win.offset,
@@ -360,7 +388,6 @@ impl Candidates {
     /// `d_min + 3τ` of `p`, weights `exp(−(d − d_min)/τ)`, and returns their
     /// sum (0 when there is no candidate at all).
     pub fn kernel(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
-        kernel.clear();
         if self.words == 1
             && let Some(d2min) = self.nearest_d2_one_word(p)
         {
@@ -369,23 +396,9 @@ impl Candidates {
         self.list_wide(p, kernel)
     }
 
-    /// The kernel of `p` when [`Candidates::near_kernel`] gave none: packed
-    /// when `d_min²` has an annulus, otherwise written to `kernel`.
-    pub fn far_kernel<'a>(&'a self, p: usize, kernel: &mut Vec<(usize, f64)>) -> FarKernel<'a> {
-        kernel.clear();
-        if self.words == 1
-            && let Some(d2min) = self.nearest_d2_one_word(p)
-        {
-            return match self.annuli.get(d2min) {
-                Some(ann) => FarKernel::Packed(self.packed(p, ann)),
-                None => FarKernel::Listed(self.list_one_word(p, d2min, kernel)),
-            };
-        }
-        FarKernel::Listed(self.list_wide(p, kernel))
-    }
-
     /// [`Candidates::kernel`] for any grid.
     fn list_wide(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
+        kernel.clear();
         let Some(d2min) = self.nearest_d2(p) else {
             return 0.0;
         };
@@ -500,6 +513,7 @@ impl Candidates {
     /// rows: reads the rows in reach through masks that are exact, so every
     /// bit left is a candidate in reach; weights are table look-ups.
     fn list_one_word(&self, p: usize, d2min: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
+        kernel.clear();
         let (sx, sy) = self.xy(p);
         let g = sy + GUARD;
         let weights = &self.weights[self.weight_row[d2min]..];
@@ -609,9 +623,10 @@ impl Window {
             offset,
             rings: [(0, 0); WINDOW_RINGS],
             weight: [[0.0; 64]; WINDOW_RINGS],
+            nearest: [(0, 0); WINDOW_NEAREST],
             row_total: vec![0.0; WINDOW_RINGS << 10],
         };
-        let mut k = 0;
+        let (mut k, mut last) = (0, 0);
         // A cell just outside the window is (r + 1, 0), at d² = (r + 1)².
         for d2min in (1..max_d2.len()).take_while(|&d2min| max_d2[d2min] < (r + 1) * (r + 1)) {
             let ring = mask(&cells, |c| d2_of(c) == d2min);
@@ -620,6 +635,7 @@ impl Window {
             }
             let reach = mask(&cells, |c| (1..=max_d2[d2min]).contains(&d2_of(c)));
             win.rings[k] = (ring, reach);
+            last = d2min;
             let ws = &mut win.weight[k];
             for (i, &c) in cells.iter().enumerate() {
                 if reach >> i & 1 == 1 {
@@ -637,6 +653,17 @@ impl Window {
             k += 1;
         }
         assert_eq!(k, WINDOW_RINGS, "the window decides d_min² 1, 2, 4 and 5");
+        // Every cell outside the window is at `d² ≥ (r + 1)²`.
+        let beyond = (r + 1) * (r + 1);
+        let nearest = (last + 1..beyond)
+            .map(|d2| (mask(&cells, |c| d2_of(c) == d2), d2))
+            .filter(|&(ring, _)| ring != 0);
+        let mut n = 0;
+        for ring in nearest {
+            win.nearest[n] = ring;
+            n += 1;
+        }
+        assert_eq!(n, WINDOW_NEAREST, "the window finds d_min² 8, 9, 10 and 13");
         win
     }
 }
@@ -709,35 +736,26 @@ mod tests {
             let mut k = Vec::new();
             // A sender is full, never a candidate itself.
             for p in (0..w * h).filter(|&p| !c.get(p)) {
-                if let Some(nk) = c.near_kernel(p) {
-                    let got: Vec<(usize, f64)> = (0..64)
-                        .filter(|&i| nk.bits >> i & 1 == 1)
-                        .map(|i| ((p as isize + nk.offset[i]) as usize, nk.weight[i]))
-                        .collect();
-                    assert_kernel(
-                        got,
-                        nk.total,
-                        brute(&c, p),
-                        &format!("window, grid {w}x{h}, cell {p}"),
-                    );
-                    near_hits += 1;
-                }
-            }
-            // The kernels of senders beyond the window: packed when their
-            // `d_min²` has an annulus, listed otherwise.
-            for p in (0..w * h).filter(|&p| !c.get(p) && c.near_kernel(p).is_none()) {
-                let what = format!("far, grid {w}x{h}, cell {p}");
-                match c.far_kernel(p, &mut k) {
-                    FarKernel::Packed(pk) => {
-                        let got: Vec<(usize, f64)> = (0..128)
-                            .filter(|&i| pk.bits[i / 64] >> (i % 64) & 1 == 1)
-                            .map(|i| ((p as isize + pk.offset[i]) as usize, pk.weight[i]))
-                            .collect();
-                        assert_kernel(got, pk.total, brute(&c, p), &what);
+                let what = format!("grid {w}x{h}, cell {p}");
+                let bits = |words: &[u64], offset: &[isize], weight: &[f64]| {
+                    (0..64 * words.len())
+                        .filter(|&i| words[i / 64] >> (i % 64) & 1 == 1)
+                        .map(|i| ((p as isize + offset[i]) as usize, weight[i]))
+                        .collect::<Vec<_>>()
+                };
+                match c.kernel_of(p, &mut k) {
+                    Kernel::Near(nk) => {
+                        let got = bits(&[nk.bits], nk.offset, nk.weight);
+                        assert_kernel(got, nk.total, brute(&c, p), &format!("window, {what}"));
+                        near_hits += 1;
+                    }
+                    Kernel::Packed(pk) => {
+                        let got = bits(&pk.bits, pk.offset, pk.weight);
+                        assert_kernel(got, pk.total, brute(&c, p), &format!("packed, {what}"));
                         packed_hits += 1;
                     }
-                    FarKernel::Listed(total) => {
-                        assert_kernel(k.clone(), total, brute(&c, p), &what)
+                    Kernel::Listed(total) => {
+                        assert_kernel(k.clone(), total, brute(&c, p), &format!("listed, {what}"))
                     }
                 }
             }

@@ -8,7 +8,7 @@
 //!
 //! All buffers live in [`Squeeze`] and are reused between evaluations.
 
-use super::candidates::{Candidates, FarKernel};
+use super::candidates::{Candidates, Kernel};
 use crate::product::Grid;
 
 /// A gap is settled when the total excess is at most this share of `Σ V0`.
@@ -572,40 +572,34 @@ impl Squeeze {
     /// candidates instead).
     fn route<const TRACK: bool>(&mut self, p: usize, excess: f64) {
         self.stats.senders += 1;
-        if let Some(k) = self.cand.near_kernel(p) {
-            // The common case: a sender at the front.
-            self.stats.kernel_entries += k.bits.count_ones() as u64;
-            let share = excess / k.total;
-            self.n_touched = scatter::<TRACK, 64>(
-                &mut self.delta,
-                &mut self.touched,
-                self.n_touched,
-                p,
-                share,
-                &[k.bits],
-                k.offset,
-                k.weight,
-            );
-            return;
-        }
-        let total = match self.cand.far_kernel(p, &mut self.kernel) {
-            FarKernel::Packed(k) => {
-                self.stats.kernel_entries +=
-                    k.bits.iter().map(|b| b.count_ones() as u64).sum::<u64>();
+        let (delta, touched, n) = (&mut self.delta, &mut self.touched, self.n_touched);
+        let total = match self.cand.kernel_of(p, &mut self.kernel) {
+            Kernel::Near(k) => {
+                // The common case: a sender at the front.
                 let share = excess / k.total;
-                self.n_touched = scatter::<TRACK, 128>(
-                    &mut self.delta,
-                    &mut self.touched,
-                    self.n_touched,
+                let entries = &mut self.stats.kernel_entries;
+                self.n_touched = scatter::<TRACK, 64>(
+                    delta,
+                    touched,
+                    n,
+                    entries,
                     p,
                     share,
-                    &k.bits,
+                    &[k.bits],
                     k.offset,
                     k.weight,
                 );
                 return;
             }
-            FarKernel::Listed(total) => total,
+            Kernel::Packed(k) => {
+                let share = excess / k.total;
+                let entries = &mut self.stats.kernel_entries;
+                self.n_touched = scatter::<TRACK, 128>(
+                    delta, touched, n, entries, p, share, &k.bits, k.offset, k.weight,
+                );
+                return;
+            }
+            Kernel::Listed(total) => total,
         };
         self.stats.kernel_entries += self.kernel.len() as u64;
         if self.kernel.is_empty() {
@@ -629,14 +623,15 @@ impl Squeeze {
 
 /// Adds `share ×` the weight of every set bit of `words` (bit `i` of
 /// word `k` is entry `64k + i` of the tables) to `delta` at `p` plus the
-/// entry's offset. `TRACK` lists each first receipt in `touched` from
-/// slot `n`; returns the new count.
+/// entry's offset, and counts the entries. `TRACK` lists each first
+/// receipt in `touched` from slot `n`; returns the new count.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn scatter<const TRACK: bool, const N: usize>(
     delta: &mut [f64],
     touched: &mut [usize],
     mut n: usize,
+    entries: &mut u64,
     p: usize,
     share: f64,
     words: &[u64],
@@ -656,6 +651,7 @@ fn scatter<const TRACK: bool, const N: usize>(
                 n += (delta[q].to_bits() == 0) as usize;
             }
             delta[q] += share * weight[i];
+            *entries += 1;
         }
     }
     n
