@@ -210,7 +210,18 @@ fn axis_weights(p: f64, n: usize, cell: f64, width: f64, out: &mut Vec<f64>) -> 
         return None;
     }
     let (first, last) = (first as usize, last as usize);
-    let erf_at = |x: f64| libm::erf((x - p) * scale);
+    // The cut ends lie exactly at `±w/2 = ±2σ`, where the erf argument is
+    // `±√2`: their erf is the constant `±norm/2` (the spec's value, free of
+    // the rounding of `(lo − p)·scale`, and the costliest erf to compute).
+    let erf_at = |x: f64| {
+        if x == lo {
+            -norm / 2.0
+        } else if x == hi {
+            norm / 2.0
+        } else {
+            libm::erf((x - p) * scale)
+        }
+    };
     let mut a = (first as f64 * cell).max(lo);
     let mut erf_a = erf_at(a);
     for i in first..=last {
