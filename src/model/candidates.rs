@@ -41,8 +41,10 @@ pub struct Candidates {
     /// `dx² + dy² ≤ max_d2`, so every candidate inside it is in reach.
     span_row: Vec<usize>,
     spans: Vec<i64>,
-    /// The 7×7 window of [`Candidates::near_kernel`].
+    /// The 7×7 window of [`Candidates::kernel_of`].
     window: Window,
+    /// What the window decided for recent window patterns (see [`Memo`]).
+    memo: Vec<Memo>,
     /// The packed annulus of every `d2min` below its length, for senders
     /// the windows cannot decide.
     annuli: Vec<Annulus>,
@@ -134,10 +136,29 @@ pub enum Kernel<'a> {
     Listed(f64),
 }
 
+/// A window pattern and what the window decided for it: the kernel's bits
+/// with the ring's index in the top byte (rings past the kernel rings mean
+/// `Nearest`, one past all of them `Beyond`) and the kernel's total. The
+/// decision is a function of the pattern alone, and fronts repeat the same
+/// few patterns, so a direct-mapped table of the last pattern per slot
+/// skips most ring tests and totals. Only the pattern is compared, so a
+/// hit gives exactly what computing would.
+#[derive(Debug, Clone, Copy)]
+struct Memo {
+    pattern: u64,
+    kernel: u64,
+    total: f64,
+}
+
+/// Slots of the memo (a power of two), and a pattern no window has (49 bits).
+const MEMO_BITS: u32 = 12;
+const NO_PATTERN: u64 = u64::MAX;
+
 /// What the 7×7 window decides for a sender.
-enum Windowed<'a> {
-    /// `d_min² ≤ 5`: the whole kernel is inside the window.
-    Kernel(NearKernel<'a>),
+enum Windowed {
+    /// `d_min² ≤ 5`: the whole kernel is inside the window: its bits, the
+    /// ring of `d_min` and the weights' sum.
+    Kernel { bits: u64, ring: usize, total: f64 },
     /// `d_min²` is known (below 16, the nearest cell outside the window),
     /// but its reach leaves the window.
     Nearest(usize),
@@ -206,6 +227,14 @@ impl Candidates {
             span_row,
             spans,
             window,
+            memo: vec![
+                Memo {
+                    pattern: NO_PATTERN,
+                    kernel: 0,
+                    total: 0.0,
+                };
+                1 << MEMO_BITS
+            ],
             annuli,
         }
     }
@@ -214,10 +243,17 @@ impl Candidates {
     /// decides `d_min`, packed from its annulus when `d_min²` has one,
     /// otherwise written to `list`.
     #[inline(always)]
-    pub fn kernel_of<'a>(&'a self, p: usize, list: &mut Vec<(usize, f64)>) -> Kernel<'a> {
+    pub fn kernel_of<'a>(&'a mut self, p: usize, list: &mut Vec<(usize, f64)>) -> Kernel<'a> {
         if self.words == 1 {
             let d2min = match self.window_kernel(p) {
-                Windowed::Kernel(k) => return Kernel::Near(k),
+                Windowed::Kernel { bits, ring, total } => {
+                    return Kernel::Near(NearKernel {
+                        bits,
+                        weight: &self.window.weight[ring % WINDOW_RINGS],
+                        offset: &self.window.offset,
+                        total,
+                    });
+                }
                 Windowed::Nearest(d2min) => Some(d2min),
                 Windowed::Beyond => self.nearest_d2_one_word(p),
             };
@@ -233,7 +269,7 @@ impl Candidates {
 
     /// What the 7×7 window around `p` decides.
     #[inline(always)]
-    fn window_kernel(&self, p: usize) -> Windowed<'_> {
+    fn window_kernel(&mut self, p: usize) -> Windowed {
         const R: usize = WINDOW_R;
         const SIDE: usize = 2 * R + 1;
         // One-word rows with `R` spare bits for the shift.
@@ -248,33 +284,26 @@ impl Candidates {
             let row = self.bits[sy + GUARD + k - R];
             bits |= (((row << R) >> sx) & ((1 << SIDE) - 1)) << (SIDE * k);
         }
-        // The first ring that holds a candidate, without a branch per ring.
-        let hits = win
-            .rings
-            .iter()
-            .map(|r| r.0)
-            .chain(win.nearest.iter().map(|n| n.0))
-            .enumerate()
-            .fold(0u32, |m, (k, ring)| m | ((bits & ring != 0) as u32) << k);
-        let k = hits.trailing_zeros() as usize;
+        let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - MEMO_BITS)) as usize;
+        let memo = &mut self.memo[slot];
+        if memo.pattern != bits {
+            *memo = Memo {
+                pattern: bits,
+                ..decide(win, bits)
+            };
+        }
+        let k = (memo.kernel >> 56) as usize;
         if k >= WINDOW_RINGS {
             return match win.nearest.get(k - WINDOW_RINGS) {
                 Some(n) => Windowed::Nearest(n.1),
                 None => Windowed::Beyond,
             };
         }
-        let bits = bits & win.rings[k].1;
-        let row_total = &win.row_total[k << 10..(k + 1) << 10];
-        let mut total = 0.0;
-        for row in 0..SIDE {
-            total += row_total[(row << 7) | ((bits >> (SIDE * row)) & ((1 << SIDE) - 1)) as usize];
+        Windowed::Kernel {
+            bits: memo.kernel & ((1 << 56) - 1),
+            ring: k,
+            total: memo.total,
         }
-        Windowed::Kernel(NearKernel {
-            bits,
-            weight: &win.weight[k],
-            offset: &win.offset,
-            total,
-        })
     }
 
     /// Writes every candidate cell to `out` in row order and returns how
@@ -668,6 +697,40 @@ impl Window {
     }
 }
 
+/// What the window decides for the pattern `bits`, as a [`Memo`] (its
+/// `pattern` is left for the caller).
+fn decide(win: &Window, bits: u64) -> Memo {
+    const SIDE: usize = 2 * WINDOW_R + 1;
+    // The first ring that holds a candidate, without a branch per ring.
+    let hits = win
+        .rings
+        .iter()
+        .map(|r| r.0)
+        .chain(win.nearest.iter().map(|n| n.0))
+        .enumerate()
+        .fold(0u32, |m, (k, ring)| m | ((bits & ring != 0) as u32) << k);
+    let k = hits.trailing_zeros() as usize;
+    if k >= WINDOW_RINGS {
+        let k = k.min(WINDOW_RINGS + WINDOW_NEAREST) as u64;
+        return Memo {
+            pattern: NO_PATTERN,
+            kernel: k << 56,
+            total: 0.0,
+        };
+    }
+    let bits = bits & win.rings[k].1;
+    let row_total = &win.row_total[k << 10..(k + 1) << 10];
+    let mut total = 0.0;
+    for row in 0..SIDE {
+        total += row_total[(row << 7) | ((bits >> (SIDE * row)) & ((1 << SIDE) - 1)) as usize];
+    }
+    Memo {
+        pattern: NO_PATTERN,
+        kernel: bits | (k as u64) << 56,
+        total,
+    }
+}
+
 fn mask(cells: &[(i64, i64)], keep: impl Fn((i64, i64)) -> bool) -> u64 {
     cells
         .iter()
@@ -735,8 +798,12 @@ mod tests {
             }
             let mut k = Vec::new();
             // A sender is full, never a candidate itself.
-            for p in (0..w * h).filter(|&p| !c.get(p)) {
+            let senders: Vec<usize> = (0..w * h).filter(|&p| !c.get(p)).collect();
+            // Twice: the second pass reads the window's decisions back from
+            // the memo.
+            for p in senders.iter().chain(&senders).copied() {
                 let what = format!("grid {w}x{h}, cell {p}");
+                let want = brute(&c, p);
                 let bits = |words: &[u64], offset: &[isize], weight: &[f64]| {
                     (0..64 * words.len())
                         .filter(|&i| words[i / 64] >> (i % 64) & 1 == 1)
@@ -746,16 +813,16 @@ mod tests {
                 match c.kernel_of(p, &mut k) {
                     Kernel::Near(nk) => {
                         let got = bits(&[nk.bits], nk.offset, nk.weight);
-                        assert_kernel(got, nk.total, brute(&c, p), &format!("window, {what}"));
+                        assert_kernel(got, nk.total, want.clone(), &format!("window, {what}"));
                         near_hits += 1;
                     }
                     Kernel::Packed(pk) => {
                         let got = bits(&pk.bits, pk.offset, pk.weight);
-                        assert_kernel(got, pk.total, brute(&c, p), &format!("packed, {what}"));
+                        assert_kernel(got, pk.total, want.clone(), &format!("packed, {what}"));
                         packed_hits += 1;
                     }
                     Kernel::Listed(total) => {
-                        assert_kernel(k.clone(), total, brute(&c, p), &format!("listed, {what}"))
+                        assert_kernel(k.clone(), total, want.clone(), &format!("listed, {what}"))
                     }
                 }
             }
