@@ -26,6 +26,32 @@ struct Piece {
     stroke: usize,
     /// Position among the stroke's positive-length segments.
     seq: usize,
+    /// The rows `y` the capsule meets: `[min y − r, max y + r]`.
+    y_lo: f64,
+    y_hi: f64,
+    /// Unit direction and length of `a → b` (zero for a dot).
+    dir: (f64, f64, f64),
+}
+
+impl Piece {
+    fn new(a: Point, b: Point, stroke: usize, seq: usize) -> Piece {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len = dx.hypot(dy);
+        let dir = if len > 0.0 {
+            (dx / len, dy / len, len)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        Piece {
+            a,
+            b,
+            stroke,
+            seq,
+            y_lo: f64::NEG_INFINITY,
+            y_hi: f64::INFINITY,
+            dir,
+        }
+    }
 }
 
 /// Reusable buffers for the initial-void raster.
@@ -53,6 +79,10 @@ impl InitialVoids {
         self.collect_pieces(layout);
         if !self.any_cycle(bead_width_mm) {
             return 0.0;
+        }
+        for p in &mut self.pieces {
+            p.y_lo = p.a[1].min(p.b[1]) - r;
+            p.y_hi = p.a[1].max(p.b[1]) + r;
         }
         let pixel = grid.cell / refine as f64;
         let (cols, rows) = ((grid.nx * refine) as i64, (grid.ny * refine) as i64);
@@ -136,23 +166,13 @@ impl InitialVoids {
             let mut seq = 0;
             for piece in &layout.pieces[first..last] {
                 if piece.a != piece.b {
-                    self.pieces.push(Piece {
-                        a: piece.a,
-                        b: piece.b,
-                        stroke: s,
-                        seq,
-                    });
+                    self.pieces.push(Piece::new(piece.a, piece.b, s, seq));
                     seq += 1;
                 }
             }
         }
         for &(at, _) in &layout.dots {
-            self.pieces.push(Piece {
-                a: at,
-                b: at,
-                stroke: usize::MAX,
-                seq: 0,
-            });
+            self.pieces.push(Piece::new(at, at, usize::MAX, 0));
         }
     }
 
@@ -193,26 +213,36 @@ impl InitialVoids {
         self.intervals.clear();
         let r2 = r * r;
         for p in &self.pieces {
-            let Some((lo, hi)) = capsule_row(p.a, p.b, r, yc) else {
+            // A capsule meets only the rows of its own y extent.
+            if yc < p.y_lo || yc > p.y_hi {
+                continue;
+            }
+            let Some((lo, hi)) = capsule_row(p.a, p.b, p.dir, r, yc) else {
                 continue;
             };
             let material =
                 |i: i64| dist2_point_segment([(i as f64 + 0.5) * pixel, yc], p.a, p.b) <= r2;
             // The analytic interval fixes the run to a pixel; the exact
-            // distance test decides the pixels at its ends.
-            let mut i_lo = (lo / pixel - 0.5).ceil() as i64;
-            let mut i_hi = (hi / pixel - 0.5).floor() as i64;
-            while material(i_lo - 1) {
-                i_lo -= 1;
+            // distance test decides the pixels at its ends, where an end
+            // lies so near a pixel centre that rounding could move it.
+            let (f_lo, f_hi) = (lo / pixel - 0.5, hi / pixel - 0.5);
+            let mut i_lo = f_lo.ceil() as i64;
+            let mut i_hi = f_hi.floor() as i64;
+            if near_integer(f_lo) {
+                while material(i_lo - 1) {
+                    i_lo -= 1;
+                }
+                while i_lo <= i_hi && !material(i_lo) {
+                    i_lo += 1;
+                }
             }
-            while i_lo <= i_hi && !material(i_lo) {
-                i_lo += 1;
-            }
-            while material(i_hi + 1) {
-                i_hi += 1;
-            }
-            while i_hi >= i_lo && !material(i_hi) {
-                i_hi -= 1;
+            if near_integer(f_hi) {
+                while material(i_hi + 1) {
+                    i_hi += 1;
+                }
+                while i_hi >= i_lo && !material(i_hi) {
+                    i_hi -= 1;
+                }
             }
             let (i_lo, i_hi) = (i_lo.max(c0), i_hi.min(c1));
             if i_lo <= i_hi {
@@ -236,9 +266,16 @@ impl InitialVoids {
 }
 
 /// The x-interval where the line `y = yc` meets the capsule of radius `r`
-/// around segment `a`–`b` (convex, so one interval: the hull of what the
-/// two end discs and the middle band give).
-fn capsule_row(a: Point, b: Point, r: f64, yc: f64) -> Option<(f64, f64)> {
+/// around segment `a`–`b`, whose unit direction is `(ux, uy)` and length
+/// `len` (convex, so one interval: the hull of what the two end discs and
+/// the middle band give).
+fn capsule_row(
+    a: Point,
+    b: Point,
+    (ux, uy, len): (f64, f64, f64),
+    r: f64,
+    yc: f64,
+) -> Option<(f64, f64)> {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     for c in [a, b] {
@@ -249,10 +286,7 @@ fn capsule_row(a: Point, b: Point, r: f64, yc: f64) -> Option<(f64, f64)> {
             hi = hi.max(c[0] + s);
         }
     }
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len = dx.hypot(dy);
     if len > 0.0 {
-        let (ux, uy) = (dx / len, dy / len);
         let ry = yc - a[1];
         // Band across the segment: |ux·ry − uy·(x − ax)| ≤ r.
         let (mut blo, mut bhi) = if uy == 0.0 {
@@ -283,6 +317,14 @@ fn capsule_row(a: Point, b: Point, r: f64, yc: f64) -> Option<(f64, f64)> {
         }
     }
     finite(lo, hi)
+}
+
+/// True when `f` (an interval end in pixel units, centres at integers) is
+/// within 10⁻⁶ pixel of a pixel centre. The analytic ends carry rounding
+/// errors of about 10⁻¹¹ pixel (coordinates up to metres, pixels down to
+/// micrometres): farther away, which side a centre lies on is certain.
+fn near_integer(f: f64) -> bool {
+    (f - f.round()).abs() < 1e-6
 }
 
 fn finite(lo: f64, hi: f64) -> Option<(f64, f64)> {
