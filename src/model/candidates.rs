@@ -110,6 +110,8 @@ struct Window {
 #[derive(Debug, Clone, Copy)]
 pub struct NearKernel<'a> {
     pub bits: u64,
+    /// The number of bits set.
+    pub entries: u32,
     pub weight: &'a [f64; 64],
     pub offset: &'a [isize; 64],
     pub total: f64,
@@ -121,6 +123,8 @@ pub struct NearKernel<'a> {
 #[derive(Debug, Clone, Copy)]
 pub struct PackedKernel<'a> {
     pub bits: [u64; ANNULUS_WORDS],
+    /// The number of bits set.
+    pub entries: u32,
     pub weight: &'a [f64; 64 * ANNULUS_WORDS],
     pub offset: &'a [isize; 64 * ANNULUS_WORDS],
     pub total: f64,
@@ -136,8 +140,8 @@ pub enum Kernel<'a> {
     Listed(f64),
 }
 
-/// A window pattern and what the window decided for it: the kernel's bits
-/// with the ring's index in the top byte (rings past the kernel rings mean
+/// A window pattern and what the window decided for it: the kernel's 49
+/// bits, their count from bit 49 and the ring's index in the top byte (rings past the kernel rings mean
 /// `Nearest`, one past all of them `Beyond`) and the kernel's total. The
 /// decision is a function of the pattern alone, and fronts repeat the same
 /// few patterns, so a direct-mapped table of the last pattern per slot
@@ -158,7 +162,12 @@ const NO_PATTERN: u64 = u64::MAX;
 enum Windowed {
     /// `d_min² ≤ 5`: the whole kernel is inside the window: its bits, the
     /// ring of `d_min` and the weights' sum.
-    Kernel { bits: u64, ring: usize, total: f64 },
+    Kernel {
+        bits: u64,
+        entries: u32,
+        ring: usize,
+        total: f64,
+    },
     /// `d_min²` is known (below 16, the nearest cell outside the window),
     /// but its reach leaves the window.
     Nearest(usize),
@@ -246,9 +255,15 @@ impl Candidates {
     pub fn kernel_of<'a>(&'a mut self, p: usize, list: &mut Vec<(usize, f64)>) -> Kernel<'a> {
         if self.words == 1 {
             let d2min = match self.window_kernel(p) {
-                Windowed::Kernel { bits, ring, total } => {
+                Windowed::Kernel {
+                    bits,
+                    entries,
+                    ring,
+                    total,
+                } => {
                     return Kernel::Near(NearKernel {
                         bits,
+                        entries,
                         weight: &self.window.weight[ring % WINDOW_RINGS],
                         offset: &self.window.offset,
                         total,
@@ -282,7 +297,10 @@ impl Candidates {
         for k in 0..SIDE {
             // Rows off the grid hold nothing.
             let row = self.bits[sy + GUARD + k - R];
-            bits |= (((row << R) >> sx) & ((1 << SIDE) - 1)) << (SIDE * k);
+            // `w + R ≤ 64`: the bits rotated in from either end are
+            // columns at or past `w`, which hold nothing.
+            let cols = row.rotate_right((sx as u32).wrapping_sub(R as u32));
+            bits |= (cols & ((1 << SIDE) - 1)) << (SIDE * k);
         }
         let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - MEMO_BITS)) as usize;
         let memo = &mut self.memo[slot];
@@ -300,7 +318,8 @@ impl Candidates {
             };
         }
         Windowed::Kernel {
-            bits: memo.kernel & ((1 << 56) - 1),
+            bits: memo.kernel & ((1 << 49) - 1),
+            entries: (memo.kernel >> 49) as u32 & 127,
             ring: k,
             total: memo.total,
         }
@@ -522,16 +541,18 @@ impl Candidates {
             low.iter().fold(0, |acc, pc| acc | run(pc)),
             high.iter().fold(0, |acc, pc| acc | run(pc)),
         ];
-        let mut total = 0.0;
+        let (mut total, mut entries) = (0.0, 0);
         for (k, &word) in bits.iter().enumerate() {
             let mut word = word;
             while word != 0 {
                 total += ann.weight[(k * 64 + word.trailing_zeros() as usize) % 128];
                 word &= word - 1;
+                entries += 1;
             }
         }
         PackedKernel {
             bits,
+            entries,
             weight: &ann.weight,
             offset: &ann.offset,
             total,
@@ -726,7 +747,7 @@ fn decide(win: &Window, bits: u64) -> Memo {
     }
     Memo {
         pattern: NO_PATTERN,
-        kernel: bits | (k as u64) << 56,
+        kernel: bits | (bits.count_ones() as u64) << 49 | (k as u64) << 56,
         total,
     }
 }

@@ -577,12 +577,11 @@ impl Squeeze {
             Kernel::Near(k) => {
                 // The common case: a sender at the front.
                 let share = excess / k.total;
-                let entries = &mut self.stats.kernel_entries;
+                self.stats.kernel_entries += k.entries as u64;
                 self.n_touched = scatter::<TRACK, 64>(
                     delta,
                     touched,
                     n,
-                    entries,
                     p,
                     share,
                     &[k.bits],
@@ -593,10 +592,9 @@ impl Squeeze {
             }
             Kernel::Packed(k) => {
                 let share = excess / k.total;
-                let entries = &mut self.stats.kernel_entries;
-                self.n_touched = scatter::<TRACK, 128>(
-                    delta, touched, n, entries, p, share, &k.bits, k.offset, k.weight,
-                );
+                self.stats.kernel_entries += k.entries as u64;
+                self.n_touched =
+                    scatter::<TRACK, 128>(delta, touched, n, p, share, &k.bits, k.offset, k.weight);
                 return;
             }
             Kernel::Listed(total) => total,
@@ -623,15 +621,14 @@ impl Squeeze {
 
 /// Adds `share ×` the weight of every set bit of `words` (bit `i` of
 /// word `k` is entry `64k + i` of the tables) to `delta` at `p` plus the
-/// entry's offset, and counts the entries. `TRACK` lists each first
-/// receipt in `touched` from slot `n`; returns the new count.
+/// entry's offset. `TRACK` lists each first receipt in `touched` from
+/// slot `n`; returns the new count.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn scatter<const TRACK: bool, const N: usize>(
     delta: &mut [f64],
     touched: &mut [usize],
     mut n: usize,
-    entries: &mut u64,
     p: usize,
     share: f64,
     words: &[u64],
@@ -651,7 +648,6 @@ fn scatter<const TRACK: bool, const N: usize>(
                 n += (delta[q].to_bits() == 0) as usize;
             }
             delta[q] += share * weight[i];
-            *entries += 1;
         }
     }
     n
