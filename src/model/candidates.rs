@@ -346,7 +346,8 @@ impl Candidates {
         self.bits.iter_mut().for_each(|b| *b = 0);
     }
 
-    fn xy(&self, p: usize) -> (usize, usize) {
+    /// The column and row of cell `p`.
+    pub fn xy(&self, p: usize) -> (usize, usize) {
         let (x, y) = self.xy[p];
         (x as usize, y as usize)
     }

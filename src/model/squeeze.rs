@@ -375,7 +375,8 @@ impl Squeeze {
     /// turning full (rows of at most 64 cells only).
     fn mark_row_bits(&mut self, p: usize) {
         if self.w <= 64 {
-            let (y, bit) = (p / self.w, 1u64 << (p % self.w));
+            let (x, y) = self.cand.xy(p);
+            let bit = 1u64 << x;
             self.full_rows[y] |= bit;
             self.void_rows[y] &= !bit;
         }
@@ -385,8 +386,7 @@ impl Squeeze {
     /// through its 8-neighbourhood (4-steps around the ring).
     fn is_simple(&self, p: usize) -> bool {
         let w = self.w;
-        // The ring in order: N, NE, E, SE, S, SW, W, NW; consecutive cells
-        // are 4-adjacent. Even positions are the 4-neighbours.
+        // The ring in order: N, NE, E, SE, S, SW, W, NW.
         let ring = [
             p + w,
             p + w + 1,
@@ -397,26 +397,11 @@ impl Squeeze {
             p - 1,
             p - 1 + w,
         ];
-        let open: [bool; 8] = std::array::from_fn(|k| !self.full[ring[k]]);
-        let start = match (0..8).find(|&k| !open[k]) {
-            Some(k) => k,
-            None => return true, // all around is open: one run
-        };
-        let mut runs_with_neighbour = 0;
-        let mut in_run = false;
-        let mut has_neighbour = false;
-        for step in 1..=8 {
-            let k = (start + step) % 8;
-            if open[k] {
-                in_run = true;
-                has_neighbour |= k % 2 == 0;
-            } else if in_run {
-                runs_with_neighbour += has_neighbour as usize;
-                in_run = false;
-                has_neighbour = false;
-            }
-        }
-        runs_with_neighbour <= 1
+        let open = ring
+            .iter()
+            .enumerate()
+            .fold(0u8, |m, (k, &q)| m | ((!self.full[q]) as u8) << k);
+        SIMPLE[open as usize]
     }
 
     /// Floods the air from the sink ring and records newly sealed voids.
@@ -653,6 +638,45 @@ fn scatter<const TRACK: bool, const N: usize>(
     n
 }
 
+/// [`Squeeze::is_simple`] by the open cells of the ring around a cell (bit
+/// `k` for ring position `k`: N, NE, E, SE, S, SW, W, NW, so consecutive
+/// positions are 4-adjacent and even ones are the 4-neighbours): true when
+/// at most one run of open cells around the ring holds a 4-neighbour.
+static SIMPLE: [bool; 256] = {
+    let mut table = [false; 256];
+    let mut open = 0;
+    while open < 256 {
+        let start = {
+            let mut k = 0;
+            while k < 8 && open >> k & 1 == 1 {
+                k += 1;
+            }
+            k
+        };
+        table[open] = if start == 8 {
+            true // all around is open: one run
+        } else {
+            let (mut runs, mut in_run, mut has_neighbour) = (0, false, false);
+            let mut step = 1;
+            while step <= 8 {
+                let k = (start + step) % 8;
+                if open >> k & 1 == 1 {
+                    in_run = true;
+                    has_neighbour |= k % 2 == 0;
+                } else if in_run {
+                    runs += has_neighbour as usize;
+                    in_run = false;
+                    has_neighbour = false;
+                }
+                step += 1;
+            }
+            runs <= 1
+        };
+        open += 1;
+    }
+    table
+};
+
 /// The bits of `open` in every run of consecutive `open` bits that holds a
 /// bit of `seed` (Kogge-Stone fills up and down: six doubling steps each).
 fn fill_runs(seed: u64, open: u64) -> u64 {
@@ -674,6 +698,44 @@ mod tests {
 
     /// The air flooded by rows and by the cell-by-cell flood agree on
     /// random full cells (rings, blobs, scattered cells).
+    /// The simple-point table against its definition, by a flood on the
+    /// 3×3 neighbourhood without its centre: the open 4-neighbours are
+    /// simple when one 4-connected flood through open cells reaches them all.
+    #[test]
+    fn the_simple_point_table_matches_a_flood_of_the_ring() {
+        // Ring positions N, NE, E, SE, S, SW, W, NW as (dx, dy), N = +y.
+        let at = [
+            (0, 1),
+            (1, 1),
+            (1, 0),
+            (1, -1),
+            (0, -1),
+            (-1, -1),
+            (-1, 0),
+            (-1, 1),
+        ];
+        for open in 0..256usize {
+            let is_open = |c: (i32, i32)| (0..8).any(|k| at[k] == c && open >> k & 1 == 1);
+            let neighbours: Vec<(i32, i32)> = [(0, 1), (1, 0), (0, -1), (-1, 0)]
+                .into_iter()
+                .filter(|&c| is_open(c))
+                .collect();
+            let mut seen = neighbours.first().copied().into_iter().collect::<Vec<_>>();
+            let mut k = 0;
+            while k < seen.len() {
+                let (x, y) = seen[k];
+                for next in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
+                    if next != (0, 0) && is_open(next) && !seen.contains(&next) {
+                        seen.push(next);
+                    }
+                }
+                k += 1;
+            }
+            let connected = neighbours.iter().all(|c| seen.contains(c));
+            assert_eq!(super::SIMPLE[open], connected, "ring pattern {open:08b}");
+        }
+    }
+
     #[test]
     fn both_air_floods_find_the_same_voids() {
         let grid = Grid {
