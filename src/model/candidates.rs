@@ -20,6 +20,9 @@ const GUARD: usize = 34;
 const WINDOW_R: usize = 3;
 const WINDOW_RINGS: usize = 4;
 const WINDOW_NEAREST: usize = 4;
+/// Cells nearer than `d_min` that a piece of an [`Annulus`] may span to
+/// join two runs of its row (measured: 6 reads fewest instructions).
+const PIECE_GAP: i64 = 6;
 /// Words of a packed annulus (see [`Annulus`]).
 const ANNULUS_WORDS: usize = 2;
 
@@ -51,8 +54,9 @@ pub struct Candidates {
 }
 
 /// The kernel cells of one `d_min²` for one-word rows: every cell with
-/// `d_min² ≤ d² ≤ max_d2`, as pieces of rows. Nothing lies nearer than
-/// `d_min`, so these pieces hold every candidate in reach. A sender's
+/// `d_min² ≤ d² ≤ max_d2`, as pieces of rows (a piece may also span up to
+/// `PIECE_GAP` cells nearer than `d_min`, which weigh 0). Nothing lies
+/// nearer than `d_min`, so these pieces hold every candidate in reach. A sender's
 /// candidates in the pieces, packed side by side, are at most
 /// `64·ANNULUS_WORDS` bits: the kernel is read with one bit loop per word
 /// instead of one per row. Pieces are in the order the row search reads
@@ -625,8 +629,11 @@ impl Annulus {
                 let cells: Vec<i64> = (-span..=span)
                     .filter(|dx| (dx * dx + dy * dy) as usize >= d2min)
                     .collect();
-                for run in cells.chunk_by(|a, b| b - a == 1) {
-                    let len = run.len();
+                // Runs a few cells apart share a piece: the cells between
+                // are nearer than `d_min`, so they hold no candidate.
+                for run in cells.chunk_by(|a, b| b - a <= PIECE_GAP + 1) {
+                    let (first, last) = (run[0], run[run.len() - 1]);
+                    let len = (last - first + 1) as usize;
                     if pos % 64 + len > 64 {
                         pos = pos.next_multiple_of(64); // runs never straddle
                     }
@@ -639,12 +646,13 @@ impl Annulus {
                     ann.pieces.push(Piece {
                         mask: u64::MAX >> (64 - len),
                         dy: dy as i32,
-                        dx: run[0] as i32,
+                        dx: first as i32,
                         pos: (pos % 64) as u32,
                     });
-                    for &dx in run {
+                    for dx in first..=last {
+                        let d2 = (dx * dx + dy * dy) as usize;
                         ann.offset[pos] = (dy * w as i64 + dx) as isize;
-                        ann.weight[pos] = weight(d2min, (dx * dx + dy * dy) as usize);
+                        ann.weight[pos] = if d2 >= d2min { weight(d2min, d2) } else { 0.0 };
                         pos += 1;
                     }
                 }
