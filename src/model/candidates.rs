@@ -44,6 +44,9 @@ pub struct Candidates {
     /// `dx² + dy² ≤ max_d2`, so every candidate inside it is in reach.
     span_row: Vec<usize>,
     spans: Vec<i64>,
+    /// More entries than any kernel of `d2min < TABLE_D2` has: the cells
+    /// of the largest square of rows in reach.
+    list_max: usize,
     /// The 7×7 window of [`Candidates::kernel_of`].
     window: Window,
     /// What the window decided for recent window patterns (see [`Memo`]).
@@ -139,9 +142,8 @@ pub struct PackedKernel<'a> {
 pub enum Kernel<'a> {
     Near(NearKernel<'a>),
     Packed(PackedKernel<'a>),
-    /// Written to the caller's list, with the weights' sum (0 when there
-    /// is no candidate at all).
-    Listed(f64),
+    /// Written to the caller's list.
+    Listed(Listed),
 }
 
 /// A window pattern and what the window decided for it: the kernel's 49
@@ -161,6 +163,14 @@ struct Memo {
 /// Slots of the memo (a power of two), and a pattern no window has (49 bits).
 const MEMO_BITS: u32 = 12;
 const NO_PATTERN: u64 = u64::MAX;
+
+/// A kernel written to a list: its first `entries` entries, and the
+/// weights' sum (0 when there is no candidate at all).
+#[derive(Debug, Clone, Copy)]
+pub struct Listed {
+    pub total: f64,
+    pub entries: usize,
+}
 
 /// What the 7×7 window decides for a sender.
 enum Windowed {
@@ -223,6 +233,13 @@ impl Candidates {
         span_row.push(spans.len());
         let weight_of = |d2min: usize, d2: usize| weights[weight_row[d2min] + d2 - d2min];
         let window = Window::new(w, &max_d2, weight_of);
+        let list_max = (0..TABLE_D2)
+            .map(|d2min| {
+                let reach = span_row[d2min + 1] - span_row[d2min] - 1;
+                (2 * reach + 1) * (2 * reach + 1)
+            })
+            .max()
+            .unwrap_or(0);
         let span_of = |d2min: usize| &spans[span_row[d2min]..span_row[d2min + 1]];
         let annuli = (0..TABLE_D2)
             .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), weight_of))
@@ -238,6 +255,7 @@ impl Candidates {
             weight_row,
             weights,
             span_row,
+            list_max,
             spans,
             window,
             memo: vec![
@@ -283,7 +301,11 @@ impl Candidates {
                 };
             }
         }
-        Kernel::Listed(self.list_wide(p, list))
+        let total = self.list_wide(p, list);
+        Kernel::Listed(Listed {
+            total,
+            entries: list.len(),
+        })
     }
 
     /// What the 7×7 window around `p` decides.
@@ -444,7 +466,9 @@ impl Candidates {
         if self.words == 1
             && let Some(d2min) = self.nearest_d2_one_word(p)
         {
-            return self.list_one_word(p, d2min, kernel);
+            let listed = self.list_one_word(p, d2min, kernel);
+            kernel.truncate(listed.entries);
+            return listed.total;
         }
         self.list_wide(p, kernel)
     }
@@ -567,8 +591,12 @@ impl Candidates {
     /// The kernel of `p` with `d_min² = d2min < TABLE_D2` for one-word
     /// rows: reads the rows in reach through masks that are exact, so every
     /// bit left is a candidate in reach; weights are table look-ups.
-    fn list_one_word(&self, p: usize, d2min: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
-        kernel.clear();
+    fn list_one_word(&self, p: usize, d2min: usize, kernel: &mut Vec<(usize, f64)>) -> Listed {
+        // Written by index into a list long enough for any reach.
+        if kernel.len() < self.list_max {
+            kernel.resize(self.list_max, (0, 0.0));
+        }
+        let mut n = 0;
         let (sx, sy) = self.xy(p);
         let g = sy + GUARD;
         let weights = &self.weights[self.weight_row[d2min]..];
@@ -593,12 +621,13 @@ impl Candidates {
                     let x = x0 + word.trailing_zeros() as usize;
                     word &= word - 1;
                     let wgt = weights[(x.abs_diff(sx).pow(2)).wrapping_add(dy2)];
-                    kernel.push((base.wrapping_add(x), wgt));
+                    kernel[n] = (base.wrapping_add(x), wgt);
+                    n += 1;
                     total += wgt;
                 }
             }
         }
-        total
+        Listed { total, entries: n }
     }
 }
 
@@ -851,8 +880,9 @@ mod tests {
                         assert_kernel(got, pk.total, want.clone(), &format!("packed, {what}"));
                         packed_hits += 1;
                     }
-                    Kernel::Listed(total) => {
-                        assert_kernel(k.clone(), total, want.clone(), &format!("listed, {what}"))
+                    Kernel::Listed(l) => {
+                        let got = k[..l.entries].to_vec();
+                        assert_kernel(got, l.total, want, &format!("listed, {what}"))
                     }
                 }
             }

@@ -558,7 +558,7 @@ impl Squeeze {
     fn route<const TRACK: bool>(&mut self, p: usize, excess: f64) {
         self.stats.senders += 1;
         let (delta, touched, n) = (&mut self.delta, &mut self.touched, self.n_touched);
-        let total = match self.cand.kernel_of(p, &mut self.kernel) {
+        let listed = match self.cand.kernel_of(p, &mut self.kernel) {
             Kernel::Near(k) => {
                 // The common case: a sender at the front.
                 let share = excess / k.total;
@@ -582,10 +582,11 @@ impl Squeeze {
                     scatter::<TRACK, 128>(delta, touched, n, p, share, &k.bits, k.offset, k.weight);
                 return;
             }
-            Kernel::Listed(total) => total,
+            Kernel::Listed(listed) => listed,
         };
-        self.stats.kernel_entries += self.kernel.len() as u64;
-        if self.kernel.is_empty() {
+        let (total, kernel) = (listed.total, &self.kernel[..listed.entries]);
+        self.stats.kernel_entries += kernel.len() as u64;
+        if kernel.is_empty() {
             // Unreachable (a full region always borders air), but never
             // lose material silently: the cell keeps its excess.
             self.v[p] += excess;
@@ -593,7 +594,7 @@ impl Squeeze {
         }
         let share = excess / total;
         let (delta, touched, mut n) = (&mut self.delta, &mut self.touched, self.n_touched);
-        for &(q, weight) in &self.kernel {
+        for &(q, weight) in kernel {
             if TRACK {
                 touched[n] = q;
                 n += (delta[q].to_bits() == 0) as usize;
