@@ -5,7 +5,14 @@
 //! nearest candidate within one row is a leading/trailing-zero count away,
 //! so the search visits rows outward from the sender and stops when the
 //! row offset alone exceeds the best distance found. The kernel then reads
-//! the set bits of the rows within `d_min + 3τ`.
+//! the set bits within `d_min + 3τ`. [`Candidates::kernel_of`] takes the
+//! cheapest exact route for each sender:
+//! - a 7×7 window around it: when it holds a candidate at `d² ≤ 5`, the
+//!   whole kernel lies inside (a memo by window pattern keeps what the
+//!   window decided); at `d²` 8, 9, 10 or 13 it still gives `d_min`;
+//! - otherwise the row search gives `d_min`, and the kernel is packed from
+//!   the annulus `d_min ≤ d ≤ d_min + 3τ` into at most two words, or read
+//!   row by row into a list past the annuli.
 
 /// τ of the routing weights, in cells (fixed, spec §3).
 pub const TAU_CELLS: f64 = 0.5;
