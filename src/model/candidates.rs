@@ -153,22 +153,24 @@ pub enum Kernel<'a> {
     Listed(Listed),
 }
 
-/// A window pattern and what the window decided for it: the kernel's 49
-/// bits, their count from bit 49 and the ring's index in the top byte (rings past the kernel rings mean
-/// `Nearest`, one past all of them `Beyond`) and the kernel's total. The
-/// decision is a function of the pattern alone, and fronts repeat the same
-/// few patterns, so a direct-mapped table of the last pattern per slot
-/// skips most ring tests and totals. Only the pattern is compared, so a
-/// hit gives exactly what computing would.
+/// A window pattern and what the window decided for it, in one word: the
+/// 49-bit pattern, from bit 49 the count of the kernel's cells, and from
+/// bit 56 the ring's index (rings past the kernel rings mean `Nearest`,
+/// one past all of them `Beyond`); and the kernel's total. The decision is
+/// a function of the pattern alone, and fronts repeat the same few
+/// patterns, so a direct-mapped table of the last pattern per slot skips
+/// most ring tests and totals. Only the pattern is compared, so a hit gives
+/// exactly what computing would. 16 bytes a slot keeps the table small.
 #[derive(Debug, Clone, Copy)]
 struct Memo {
-    pattern: u64,
-    kernel: u64,
+    key: u64,
     total: f64,
 }
 
-/// Slots of the memo (a power of two), and a pattern no window has (49 bits).
+/// Slots of the memo (a power of two); the pattern bits of a key; a key
+/// whose pattern no window has (the sender's own bit is never set).
 const MEMO_BITS: u32 = 12;
+const PATTERN: u64 = (1 << 49) - 1;
 const NO_PATTERN: u64 = u64::MAX;
 
 /// A kernel written to a list: its first `entries` entries, and the
@@ -267,8 +269,7 @@ impl Candidates {
             window,
             memo: vec![
                 Memo {
-                    pattern: NO_PATTERN,
-                    kernel: 0,
+                    key: NO_PATTERN,
                     total: 0.0,
                 };
                 1 << MEMO_BITS
@@ -337,13 +338,10 @@ impl Candidates {
         }
         let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - MEMO_BITS)) as usize;
         let memo = &mut self.memo[slot];
-        if memo.pattern != bits {
-            *memo = Memo {
-                pattern: bits,
-                ..decide(win, bits)
-            };
+        if memo.key & PATTERN != bits {
+            *memo = decide(win, bits);
         }
-        let k = (memo.kernel >> 56) as usize;
+        let k = (memo.key >> 56) as usize;
         if k >= WINDOW_RINGS {
             return match win.nearest.get(k - WINDOW_RINGS) {
                 Some(n) => Windowed::Nearest(n.1),
@@ -351,8 +349,8 @@ impl Candidates {
             };
         }
         Windowed::Kernel {
-            bits: memo.kernel & ((1 << 49) - 1),
-            entries: (memo.kernel >> 49) as u32 & 127,
+            bits: bits & win.rings[k].1,
+            entries: (memo.key >> 49) as u32 & 127,
             ring: k,
             total: memo.total,
         }
@@ -763,8 +761,7 @@ impl Window {
     }
 }
 
-/// What the window decides for the pattern `bits`, as a [`Memo`] (its
-/// `pattern` is left for the caller).
+/// What the window decides for the pattern `bits`, as a [`Memo`].
 fn decide(win: &Window, bits: u64) -> Memo {
     const SIDE: usize = 2 * WINDOW_R + 1;
     // The first ring that holds a candidate, without a branch per ring.
@@ -779,20 +776,18 @@ fn decide(win: &Window, bits: u64) -> Memo {
     if k >= WINDOW_RINGS {
         let k = k.min(WINDOW_RINGS + WINDOW_NEAREST) as u64;
         return Memo {
-            pattern: NO_PATTERN,
-            kernel: k << 56,
+            key: bits | k << 56,
             total: 0.0,
         };
     }
-    let bits = bits & win.rings[k].1;
+    let kernel = bits & win.rings[k].1;
     let row_total = &win.row_total[k << 10..(k + 1) << 10];
     let mut total = 0.0;
     for row in 0..SIDE {
-        total += row_total[(row << 7) | ((bits >> (SIDE * row)) & ((1 << SIDE) - 1)) as usize];
+        total += row_total[(row << 7) | ((kernel >> (SIDE * row)) & ((1 << SIDE) - 1)) as usize];
     }
     Memo {
-        pattern: NO_PATTERN,
-        kernel: bits | (bits.count_ones() as u64) << 49 | (k as u64) << 56,
+        key: bits | (kernel.count_ones() as u64) << 49 | (k as u64) << 56,
         total,
     }
 }
