@@ -79,21 +79,21 @@ struct Annulus {
     pieces: Vec<Piece>,
     split: usize,
     /// Grid offset `dy·w + dx` and weight of every packed bit.
-    offset: [isize; 64 * ANNULUS_WORDS],
+    offset: [i32; 64 * ANNULUS_WORDS],
     weight: [f64; 64 * ANNULUS_WORDS],
 }
 
 /// A run of consecutive cells of one row of an [`Annulus`].
 #[derive(Debug, Clone, Copy)]
 struct Piece {
-    /// One bit per cell of the run.
-    mask: u64,
     /// Row offset from the sender's row.
-    dy: i32,
+    dy: i8,
     /// `dx` of the run's first cell.
-    dx: i32,
+    dx: i8,
+    /// `64 −` the run's length: its mask is `u64::MAX >> cut`.
+    cut: u8,
     /// The run's first bit within its packed word (runs never straddle).
-    pos: u32,
+    pos: u8,
 }
 
 /// The 7×7 window around a sender, which holds its whole kernel when its
@@ -105,7 +105,7 @@ struct Piece {
 struct Window {
     /// Grid offset `dy·w + dx` of every bit (64 entries, so that a bit
     /// index needs no bounds test).
-    offset: [isize; 64],
+    offset: [i32; 64],
     /// For each `d_min²` the window decides, in increasing order: the cells
     /// at exactly that distance, the cells in reach, and the weights.
     rings: [(u64, u64); WINDOW_RINGS],
@@ -127,7 +127,7 @@ pub struct NearKernel<'a> {
     /// The number of bits set.
     pub entries: u32,
     pub weight: &'a [f64; 64],
-    pub offset: &'a [isize; 64],
+    pub offset: &'a [i32; 64],
     pub total: f64,
 }
 
@@ -140,7 +140,7 @@ pub struct PackedKernel<'a> {
     /// The number of bits set.
     pub entries: u32,
     pub weight: &'a [f64; 64 * ANNULUS_WORDS],
-    pub offset: &'a [isize; 64 * ANNULUS_WORDS],
+    pub offset: &'a [i32; 64 * ANNULUS_WORDS],
     pub total: f64,
 }
 
@@ -568,7 +568,8 @@ impl Candidates {
         // columns at or past `w`, which hold nothing.
         let run = |pc: &Piece| {
             let row = self.bits[g.wrapping_add_signed(pc.dy as isize)];
-            (row.rotate_right((sx as u32).wrapping_add(pc.dx as u32)) & pc.mask) << pc.pos
+            let cols = row.rotate_right((sx as u32).wrapping_add(pc.dx as u32));
+            (cols & u64::MAX >> pc.cut) << pc.pos
         };
         let (low, high) = ann.pieces.split_at(ann.split);
         let bits = [
@@ -678,14 +679,14 @@ impl Annulus {
                         ann.split = ann.pieces.len();
                     }
                     ann.pieces.push(Piece {
-                        mask: u64::MAX >> (64 - len),
-                        dy: dy as i32,
-                        dx: first as i32,
-                        pos: (pos % 64) as u32,
+                        dy: dy as i8,
+                        dx: first as i8,
+                        cut: (64 - len) as u8,
+                        pos: (pos % 64) as u8,
                     });
                     for dx in first..=last {
                         let d2 = (dx * dx + dy * dy) as usize;
-                        ann.offset[pos] = (dy * w as i64 + dx) as isize;
+                        ann.offset[pos] = (dy * w as i64 + dx) as i32;
                         ann.weight[pos] = if d2 >= d2min { weight(d2min, d2) } else { 0.0 };
                         pos += 1;
                     }
@@ -710,7 +711,7 @@ impl Window {
         let d2_of = |(dx, dy): (i64, i64)| (dx * dx + dy * dy) as usize;
         let mut offset = [0; 64];
         for (o, &(dx, dy)) in offset.iter_mut().zip(&cells) {
-            *o = (dy * w as i64 + dx) as isize;
+            *o = (dy * w as i64 + dx) as i32;
         }
         let mut win = Window {
             offset,
@@ -865,10 +866,10 @@ mod tests {
             for p in senders.iter().chain(&senders).copied() {
                 let what = format!("grid {w}x{h}, cell {p}");
                 let want = brute(&c, p);
-                let bits = |words: &[u64], offset: &[isize], weight: &[f64]| {
+                let bits = |words: &[u64], offset: &[i32], weight: &[f64]| {
                     (0..64 * words.len())
                         .filter(|&i| words[i / 64] >> (i % 64) & 1 == 1)
-                        .map(|i| ((p as isize + offset[i]) as usize, weight[i]))
+                        .map(|i| ((p as isize + offset[i] as isize) as usize, weight[i]))
                         .collect::<Vec<_>>()
                 };
                 match c.kernel_of(p, &mut k) {

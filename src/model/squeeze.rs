@@ -618,7 +618,7 @@ fn scatter<const TRACK: bool, const N: usize>(
     p: usize,
     share: f64,
     words: &[u64],
-    offset: &[isize; N],
+    offset: &[i32; N],
     weight: &[f64; N],
 ) -> usize {
     for (k, &word) in words.iter().enumerate() {
@@ -626,7 +626,7 @@ fn scatter<const TRACK: bool, const N: usize>(
         while bits != 0 {
             let i = (k * 64 + bits.trailing_zeros() as usize) % N;
             bits &= bits - 1;
-            let q = p.wrapping_add_signed(offset[i]);
+            let q = p.wrapping_add_signed(offset[i] as isize);
             if TRACK {
                 // Branch-free: the slot is kept only for a first receipt
                 // (a cell not yet touched holds +0.0; a receipt is positive).
