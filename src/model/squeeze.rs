@@ -595,11 +595,7 @@ impl Squeeze {
         let share = excess / total;
         let (delta, touched, mut n) = (&mut self.delta, &mut self.touched, self.n_touched);
         for &(q, weight) in kernel {
-            if TRACK {
-                touched[n] = q;
-                n += (delta[q].to_bits() == 0) as usize;
-            }
-            delta[q] += share * weight;
+            receive::<TRACK>(delta, touched, &mut n, q, share * weight);
         }
         self.n_touched = n;
     }
@@ -627,16 +623,29 @@ fn scatter<const TRACK: bool, const N: usize>(
             let i = (k * 64 + bits.trailing_zeros() as usize) % N;
             bits &= bits - 1;
             let q = p.wrapping_add_signed(offset[i] as isize);
-            if TRACK {
-                // Branch-free: the slot is kept only for a first receipt
-                // (a cell not yet touched holds +0.0; a receipt is positive).
-                touched[n] = q;
-                n += (delta[q].to_bits() == 0) as usize;
-            }
-            delta[q] += share * weight[i];
+            receive::<TRACK>(delta, touched, &mut n, q, share * weight[i]);
         }
     }
     n
+}
+
+/// Adds `amount` to `delta[q]`; `TRACK` lists `q` in `touched` at slot `n`
+/// if this is its first receipt of the round. Branch-free: the slot is
+/// always written and kept only for a first receipt (a cell not yet
+/// touched holds +0.0; a receipt is positive).
+#[inline(always)]
+fn receive<const TRACK: bool>(
+    delta: &mut [f64],
+    touched: &mut [usize],
+    n: &mut usize,
+    q: usize,
+    amount: f64,
+) {
+    if TRACK {
+        touched[*n] = q;
+        *n += (delta[q].to_bits() == 0) as usize;
+    }
+    delta[q] += amount;
 }
 
 /// [`Squeeze::is_simple`] by the open cells of the ring around a cell (bit
@@ -697,8 +706,6 @@ mod tests {
     use super::{Squeeze, fill_runs};
     use crate::product::Grid;
 
-    /// The air flooded by rows and by the cell-by-cell flood agree on
-    /// random full cells (rings, blobs, scattered cells).
     /// The simple-point table against its definition, by a flood on the
     /// 3×3 neighbourhood without its centre: the open 4-neighbours are
     /// simple when one 4-connected flood through open cells reaches them all.
@@ -737,6 +744,8 @@ mod tests {
         }
     }
 
+    /// The air flooded by rows and by the cell-by-cell flood agree on
+    /// random full cells (rings, blobs, scattered cells).
     #[test]
     fn both_air_floods_find_the_same_voids() {
         let grid = Grid {
