@@ -14,6 +14,8 @@
 //!   the annulus `d_min ≤ d ≤ d_min + 3τ` into at most two words, or read
 //!   row by row into a list past the annuli.
 
+use std::sync::Arc;
+
 /// τ of the routing weights, in cells (fixed, spec §3).
 pub const TAU_CELLS: f64 = 0.5;
 /// Candidates farther than `d_min + 3τ` get no share.
@@ -33,13 +35,23 @@ const PIECE_GAP: i64 = 6;
 /// Words of a packed annulus (see [`Annulus`]).
 const ANNULUS_WORDS: usize = 2;
 
-/// Candidate flags of a padded grid, one bit per cell.
+/// Candidate flags of a padded grid, one bit per cell, with the memo of
+/// the window; the tables they are read with are shared.
 #[derive(Debug, Clone)]
 pub struct Candidates {
+    t: Arc<Tables>,
+    bits: Vec<u64>,
+    /// What the window decided for recent window patterns (see [`Memo`]).
+    memo: Vec<Memo>,
+}
+
+/// What reading the candidates of a padded grid needs and never changes:
+/// built once per grid (by the model) and shared by every workspace.
+#[derive(Debug)]
+pub struct Tables {
     w: usize,
     h: usize,
     words: usize,
-    bits: Vec<u64>,
     /// `(x, y)` of every cell, so that no hot path divides by `w`.
     xy: Vec<(u32, u32)>,
     /// `exp(−(√d2 − √d2min)/τ)` for `d2min < TABLE_D2`, by `row[d2min] + d2 − d2min`.
@@ -56,8 +68,6 @@ pub struct Candidates {
     list_max: usize,
     /// The 7×7 window of [`Candidates::kernel_of`].
     window: Window,
-    /// What the window decided for recent window patterns (see [`Memo`]).
-    memo: Vec<Memo>,
     /// The packed annulus of every `d2min` below its length, for senders
     /// the windows cannot decide.
     annuli: Vec<Annulus>,
@@ -198,8 +208,9 @@ enum Windowed {
     Beyond,
 }
 
-impl Candidates {
-    pub fn new(w: usize, h: usize) -> Candidates {
+impl Tables {
+    /// The tables of a padded grid `w × h`.
+    pub fn new(w: usize, h: usize) -> Tables {
         let words = w.div_ceil(64);
         let mut weight_row = Vec::with_capacity(TABLE_D2);
         let mut weights = Vec::new();
@@ -253,11 +264,10 @@ impl Candidates {
         let annuli = (0..TABLE_D2)
             .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), weight_of))
             .collect();
-        Candidates {
+        Tables {
             w,
             h,
             words,
-            bits: vec![0; words * (h + 2 * GUARD)],
             xy: (0..w * h)
                 .map(|p| ((p % w) as u32, (p / w) as u32))
                 .collect(),
@@ -267,6 +277,21 @@ impl Candidates {
             list_max,
             spans,
             window,
+            annuli,
+        }
+    }
+}
+
+impl Candidates {
+    /// Candidates of a padded grid `w × h`, with tables of their own.
+    pub fn new(w: usize, h: usize) -> Candidates {
+        Candidates::with_tables(Arc::new(Tables::new(w, h)))
+    }
+
+    /// Candidates read with shared `tables`.
+    pub fn with_tables(tables: Arc<Tables>) -> Candidates {
+        Candidates {
+            bits: vec![0; tables.words * (tables.h + 2 * GUARD)],
             memo: vec![
                 Memo {
                     key: NO_PATTERN,
@@ -274,7 +299,7 @@ impl Candidates {
                 };
                 1 << MEMO_BITS
             ],
-            annuli,
+            t: tables,
         }
     }
 
@@ -283,7 +308,7 @@ impl Candidates {
     /// otherwise written to `list`.
     #[inline(always)]
     pub fn kernel_of<'a>(&'a mut self, p: usize, list: &mut Vec<(usize, f64)>) -> Kernel<'a> {
-        if self.words == 1 {
+        if self.t.words == 1 {
             let d2min = match self.window_kernel(p) {
                 Windowed::Kernel {
                     bits,
@@ -294,8 +319,8 @@ impl Candidates {
                     return Kernel::Near(NearKernel {
                         bits,
                         entries,
-                        weight: &self.window.weight[ring % WINDOW_RINGS],
-                        offset: &self.window.offset,
+                        weight: &self.t.window.weight[ring % WINDOW_RINGS],
+                        offset: &self.t.window.offset,
                         total,
                     });
                 }
@@ -303,7 +328,7 @@ impl Candidates {
                 Windowed::Beyond => self.nearest_d2_one_word(p),
             };
             if let Some(d2min) = d2min {
-                return match self.annuli.get(d2min) {
+                return match self.t.annuli.get(d2min) {
                     Some(ann) => Kernel::Packed(self.packed(p, ann)),
                     None => Kernel::Listed(self.list_one_word(p, d2min, list)),
                 };
@@ -322,11 +347,11 @@ impl Candidates {
         const R: usize = WINDOW_R;
         const SIDE: usize = 2 * R + 1;
         // One-word rows with `R` spare bits for the shift.
-        if self.w + R > 64 {
+        if self.t.w + R > 64 {
             return Windowed::Beyond;
         }
         let (sx, sy) = self.xy(p);
-        let win = &self.window;
+        let win = &self.t.window;
         let mut bits = 0u64;
         for k in 0..SIDE {
             // Rows off the grid hold nothing.
@@ -360,11 +385,11 @@ impl Candidates {
     /// many there are (`out` holds at least one slot per cell).
     pub fn list(&self, out: &mut [usize]) -> usize {
         let mut n = 0;
-        for y in 0..self.h {
-            for wi in 0..self.words {
-                let mut word = self.bits[(y + GUARD) * self.words + wi];
+        for y in 0..self.t.h {
+            for wi in 0..self.t.words {
+                let mut word = self.bits[(y + GUARD) * self.t.words + wi];
                 while word != 0 {
-                    out[n] = y * self.w + wi * 64 + word.trailing_zeros() as usize;
+                    out[n] = y * self.t.w + wi * 64 + word.trailing_zeros() as usize;
                     n += 1;
                     word &= word - 1;
                 }
@@ -379,13 +404,13 @@ impl Candidates {
 
     /// The column and row of cell `p`.
     pub fn xy(&self, p: usize) -> (usize, usize) {
-        let (x, y) = self.xy[p];
+        let (x, y) = self.t.xy[p];
         (x as usize, y as usize)
     }
 
     pub fn set(&mut self, p: usize, on: bool) {
         let (x, y) = self.xy(p);
-        let (i, bit) = ((y + GUARD) * self.words + x / 64, 1u64 << (x % 64));
+        let (i, bit) = ((y + GUARD) * self.t.words + x / 64, 1u64 << (x % 64));
         if on {
             self.bits[i] |= bit;
         } else {
@@ -395,14 +420,14 @@ impl Candidates {
 
     pub fn get(&self, p: usize) -> bool {
         let (x, y) = self.xy(p);
-        self.bits[(y + GUARD) * self.words + x / 64] >> (x % 64) & 1 == 1
+        self.bits[(y + GUARD) * self.t.words + x / 64] >> (x % 64) & 1 == 1
     }
 
     /// The distance along row `y` from column `x` to its nearest
     /// candidate, `usize::MAX` when the row has none.
     #[inline(always)]
     fn nearest_in_row(&self, y: usize, x: usize) -> usize {
-        if self.words == 1 {
+        if self.t.words == 1 {
             // One word per row (grids up to 62 cells wide): two bit counts.
             let row = self.bits[y + GUARD];
             let right = (row >> x).trailing_zeros() as usize;
@@ -414,7 +439,7 @@ impl Candidates {
     }
 
     fn nearest_in_wide_row(&self, y: usize, x: usize) -> Option<usize> {
-        let row = &self.bits[(y + GUARD) * self.words..(y + GUARD + 1) * self.words];
+        let row = &self.bits[(y + GUARD) * self.t.words..(y + GUARD + 1) * self.t.words];
         let (wi, bi) = (x / 64, x % 64);
         let mut best: Option<usize> = None;
         let mut word = row[wi] & (!0u64 << bi);
@@ -425,7 +450,7 @@ impl Candidates {
                 break;
             }
             i += 1;
-            if i == self.words {
+            if i == self.t.words {
                 break;
             }
             word = row[i];
@@ -450,8 +475,8 @@ impl Candidates {
         let (sx, sy) = self.xy(p);
         let mut best = usize::MAX;
         let mut dy = 0;
-        while dy < self.h && dy * dy < best {
-            if sy + dy < self.h {
+        while dy < self.t.h && dy * dy < best {
+            if sy + dy < self.t.h {
                 let dx = self.nearest_in_row(sy + dy, sx);
                 best = best.min(dx.saturating_mul(dx).saturating_add(dy * dy));
             }
@@ -468,7 +493,7 @@ impl Candidates {
     /// `d_min + 3τ` of `p`, weights `exp(−(d − d_min)/τ)`, and returns their
     /// sum (0 when there is no candidate at all).
     pub fn kernel(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
-        if self.words == 1
+        if self.t.words == 1
             && let Some(d2min) = self.nearest_d2_one_word(p)
         {
             let listed = self.list_one_word(p, d2min, kernel);
@@ -484,14 +509,14 @@ impl Candidates {
         let Some(d2min) = self.nearest_d2(p) else {
             return 0.0;
         };
-        let (sx, sy) = ((p % self.w) as i64, (p / self.w) as i64);
+        let (sx, sy) = ((p % self.t.w) as i64, (p / self.t.w) as i64);
         let d_min = (d2min as f64).sqrt();
         let limit = d_min + REACH_CELLS;
         // Both are non-negative, so truncation is the floor.
         let reach = limit as i64;
         let mut total = 0.0;
         let y_lo = (sy - reach).max(0);
-        let y_hi = (sy + reach).min(self.h as i64 - 1);
+        let y_hi = (sy + reach).min(self.t.h as i64 - 1);
         let mut y = y_lo;
         while y <= y_hi {
             let dy = y - sy;
@@ -499,8 +524,8 @@ impl Candidates {
             let y = y - 1;
             let span = row_span(limit, dy);
             let x0 = (sx - span).max(0) as usize;
-            let x1 = ((sx + span) as usize).min(self.w - 1);
-            let row = (y as usize + GUARD) * self.words;
+            let x1 = ((sx + span) as usize).min(self.t.w - 1);
+            let row = (y as usize + GUARD) * self.t.words;
             let (w0, w1) = (x0 / 64, x1 / 64);
             let mut wi = w0;
             while wi <= w1 {
@@ -517,7 +542,7 @@ impl Candidates {
                     let d = (((x - sx) * (x - sx) + dy * dy) as f64).sqrt();
                     if d <= limit {
                         let wgt = weight(d_min, d);
-                        kernel.push((y as usize * self.w + x as usize, wgt));
+                        kernel.push((y as usize * self.t.w + x as usize, wgt));
                         total += wgt;
                     }
                 }
@@ -599,21 +624,21 @@ impl Candidates {
     /// bit left is a candidate in reach; weights are table look-ups.
     fn list_one_word(&self, p: usize, d2min: usize, kernel: &mut Vec<(usize, f64)>) -> Listed {
         // Written by index into a list long enough for any reach.
-        if kernel.len() < self.list_max {
-            kernel.resize(self.list_max, (0, 0.0));
+        if kernel.len() < self.t.list_max {
+            kernel.resize(self.t.list_max, (0, 0.0));
         }
         let mut n = 0;
         let (sx, sy) = self.xy(p);
         let g = sy + GUARD;
-        let weights = &self.weights[self.weight_row[d2min]..];
-        let spans = &self.spans[self.span_row[d2min]..self.span_row[d2min + 1]];
+        let weights = &self.t.weights[self.t.weight_row[d2min]..];
+        let spans = &self.t.spans[self.t.span_row[d2min]..self.t.span_row[d2min + 1]];
         let reach = spans.len() - 1; // < GUARD: d_min < 32
         let mut total = 0.0;
         for dy in 0..=reach {
             // Rows `sy − dy` and `sy + dy` share the mask.
             let span = spans[dy] as usize;
             let x0 = sx.saturating_sub(span);
-            let mask = u64::MAX >> (63 - ((sx + span).min(self.w - 1) - x0));
+            let mask = u64::MAX >> (63 - ((sx + span).min(self.t.w - 1) - x0));
             let dy2 = (dy * dy).wrapping_sub(d2min); // the sums below do not wrap
             let rows = if dy == 0 { [g, g] } else { [g - dy, g + dy] };
             for (side, y) in rows.into_iter().enumerate() {
@@ -622,7 +647,7 @@ impl Candidates {
                 }
                 let mut word = (self.bits[y] >> x0) & mask;
                 // Rows off the grid are guard rows and hold nothing.
-                let base = y.wrapping_sub(GUARD).wrapping_mul(self.w);
+                let base = y.wrapping_sub(GUARD).wrapping_mul(self.t.w);
                 while word != 0 {
                     let x = x0 + word.trailing_zeros() as usize;
                     word &= word - 1;
@@ -817,9 +842,9 @@ mod tests {
 
     /// The kernel by brute force over every cell.
     fn brute(c: &Candidates, p: usize) -> Vec<(usize, f64)> {
-        let (sx, sy) = ((p % c.w) as f64, (p / c.w) as f64);
-        let dist = |q: usize| ((q % c.w) as f64 - sx).hypot((q / c.w) as f64 - sy);
-        let cands: Vec<usize> = (0..c.w * c.h).filter(|&q| c.get(q)).collect();
+        let (sx, sy) = ((p % c.t.w) as f64, (p / c.t.w) as f64);
+        let dist = |q: usize| ((q % c.t.w) as f64 - sx).hypot((q / c.t.w) as f64 - sy);
+        let cands: Vec<usize> = (0..c.t.w * c.t.h).filter(|&q| c.get(q)).collect();
         let d_min = cands.iter().map(|&q| dist(q)).fold(f64::INFINITY, f64::min);
         let mut out: Vec<(usize, f64)> = cands
             .into_iter()

@@ -79,6 +79,9 @@ pub struct Model {
     pub default_amount_mm3: f64,
     weights: objective::Weights,
     cool_sum: f64,
+    /// The squeeze's candidate tables, built once and shared by every
+    /// workspace.
+    tables: std::sync::Arc<candidates::Tables>,
 }
 
 /// Buffers of one evaluation; after [`Model::evaluate_into`] they hold the
@@ -120,6 +123,7 @@ impl Model {
             default_amount_mm3,
             weights,
             cool_sum,
+            tables: squeeze::Squeeze::tables(grid),
             masks,
         }
     }
@@ -130,7 +134,7 @@ impl Model {
             layout: Layout::default(),
             v0: vec![0.0; self.grid.nx * self.grid.ny],
             footprint: Default::default(),
-            squeeze: squeeze::Squeeze::new(self.grid),
+            squeeze: squeeze::Squeeze::with_tables(self.grid, self.tables.clone()),
             voids: Default::default(),
         }
     }

@@ -8,8 +8,9 @@
 //!
 //! All buffers live in [`Squeeze`] and are reused between evaluations.
 
-use super::candidates::{Candidates, Kernel};
+use super::candidates::{Candidates, Kernel, Tables};
 use crate::product::Grid;
+use std::sync::Arc;
 
 /// A gap is settled when the total excess is at most this share of `Σ V0`.
 const SETTLED_SHARE: f64 = 1e-12;
@@ -94,6 +95,18 @@ pub struct Squeeze {
 
 impl Squeeze {
     pub fn new(grid: Grid) -> Squeeze {
+        Squeeze::with_tables(grid, Squeeze::tables(grid))
+    }
+
+    /// The candidate tables of `grid`'s padded grid, to share between the
+    /// squeezes of one model ([`Squeeze::with_tables`]).
+    pub fn tables(grid: Grid) -> Arc<Tables> {
+        Arc::new(Tables::new(grid.nx + 2, grid.ny + 2))
+    }
+
+    /// Squeeze buffers for `grid` that read candidates with `tables`
+    /// (made by [`Squeeze::tables`] for the same grid).
+    pub fn with_tables(grid: Grid, tables: Arc<Tables>) -> Squeeze {
         let (w, h) = (grid.nx + 2, grid.ny + 2);
         let n = w * h;
         Squeeze {
@@ -115,7 +128,7 @@ impl Squeeze {
                     x >= 1 && y >= 1 && x <= grid.nx && y <= grid.ny
                 })
                 .collect(),
-            cand: Candidates::new(w, h),
+            cand: Candidates::with_tables(tables),
             stack: Vec::with_capacity(n),
             senders: Vec::with_capacity(n),
             full_cells: Vec::with_capacity(n),
