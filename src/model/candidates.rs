@@ -22,6 +22,8 @@ pub const TAU_CELLS: f64 = 0.5;
 pub const REACH_CELLS: f64 = 3.0 * TAU_CELLS;
 /// Squared distances below which the weights come from a table.
 const TABLE_D2: usize = 1024;
+// A row with no candidate reads as 64² (see `nearest_d2_one_word`).
+const _: () = assert!(64 * 64 >= TABLE_D2);
 /// Empty rows above and below the grid, so that searches within the
 /// tables' reach (`d_min < 32` plus `3τ`) never test for the edge.
 const GUARD: usize = 34;
@@ -29,9 +31,6 @@ const GUARD: usize = 34;
 const WINDOW_R: usize = 3;
 const WINDOW_RINGS: usize = 4;
 const WINDOW_NEAREST: usize = 4;
-/// Cells nearer than `d_min` that a piece of an [`Annulus`] may span to
-/// join two runs of its row (measured: 6 reads fewest instructions).
-const PIECE_GAP: i64 = 6;
 /// Words of a packed annulus (see [`Annulus`]).
 const ANNULUS_WORDS: usize = 2;
 
@@ -43,6 +42,14 @@ pub struct Candidates {
     bits: Vec<u64>,
     /// What the window decided for recent window patterns (see [`Memo`]).
     memo: Vec<Memo>,
+    /// Cells whose window held no candidate when they last sent. `d_min`
+    /// of a full cell never falls while the gap does (see
+    /// [`Candidates::kernel_of`]), so their window would hold none again.
+    deep: Vec<bool>,
+    /// Tests: check every kernel against [`Candidates::kernel`]'s listing,
+    /// and count the senders whose window was skipped.
+    #[cfg(test)]
+    pub check: Option<usize>,
 }
 
 /// What reading the candidates of a padded grid needs and never changes:
@@ -74,18 +81,19 @@ pub struct Tables {
 }
 
 /// The kernel cells of one `d_min²` for one-word rows: every cell with
-/// `d_min² ≤ d² ≤ max_d2`, as pieces of rows (a piece may also span up to
-/// `PIECE_GAP` cells nearer than `d_min`, which weigh 0). Nothing lies
-/// nearer than `d_min`, so these pieces hold every candidate in reach. A sender's
-/// candidates in the pieces, packed side by side, are at most
-/// `64·ANNULUS_WORDS` bits: the kernel is read with one bit loop per word
-/// instead of one per row. Pieces are in the order the row search reads
-/// rows (the sender's row, then above and below at each `|dy|`, each left
-/// to right), so the weights are summed in the same order as
-/// [`Candidates::kernel`] sums them.
+/// `d_min² ≤ d² ≤ max_d2`, as one [`Piece`] per row offset `|dy|`.
+/// Nothing lies nearer than `d_min`, so these cells hold every candidate
+/// in reach. A sender's candidates in the pieces, packed side by side, are
+/// at most `64·ANNULUS_WORDS` bits: the kernel is read with one bit loop
+/// per word instead of one per row. Rows are packed in the order the row
+/// search reads them (the sender's row, then above and below at each
+/// `|dy|`), each left to right, so the weights are summed in the same
+/// order as [`Candidates::kernel`] sums them.
 #[derive(Debug, Clone)]
 struct Annulus {
-    /// The runs of word 0, then those of word 1 from `split` on.
+    /// The sender's own row, in word 0.
+    centre: Piece,
+    /// The row pairs of word 0, then those of word 1 from `split` on.
     pieces: Vec<Piece>,
     split: usize,
     /// Grid offset `dy·w + dx` and weight of every packed bit.
@@ -93,17 +101,26 @@ struct Annulus {
     weight: [f64; 64 * ANNULUS_WORDS],
 }
 
-/// A run of consecutive cells of one row of an [`Annulus`].
-#[derive(Debug, Clone, Copy)]
+/// The cells of the rows `±dy` of an [`Annulus`] (the same on both, which
+/// share one word): the span `−a ≤ dx ≤ a`, less the cells nearer than
+/// `d_min` in its middle when there are any (`|dx| < b`). Those are never
+/// candidates, so the span is read as one word and the middle squeezed
+/// out by a shift: the two runs `[−a, −b]` and `[b, a]` land side by side.
+#[derive(Debug, Clone, Copy, Default)]
 struct Piece {
-    /// Row offset from the sender's row.
-    dy: i8,
-    /// `dx` of the run's first cell.
+    /// The row offset `|dy|`.
+    dy: u8,
+    /// `−a`, the `dx` of the span's first cell.
     dx: i8,
-    /// `64 −` the run's length: its mask is `u64::MAX >> cut`.
+    /// `64 −` the span's length: its mask is `u64::MAX >> cut`.
     cut: u8,
-    /// The run's first bit within its packed word (runs never straddle).
-    pos: u8,
+    /// The cells of the left run (the whole span when the row is one run).
+    left: u8,
+    /// The cells squeezed out of the middle (`2b − 1`, or 0).
+    gap: u8,
+    /// The first bit of the row above (`−dy`) and of the row below within
+    /// their packed word (rows never straddle).
+    pos: [u8; 2],
 }
 
 /// The 7×7 window around a sender, which holds its whole kernel when its
@@ -299,6 +316,9 @@ impl Candidates {
                 };
                 1 << MEMO_BITS
             ],
+            deep: vec![false; tables.w * tables.h],
+            #[cfg(test)]
+            check: None,
             t: tables,
         }
     }
@@ -306,10 +326,35 @@ impl Candidates {
     /// The kernel of `p` (spec §3 step 5): off the 7×7 window when it
     /// decides `d_min`, packed from its annulus when `d_min²` has one,
     /// otherwise written to `list`.
+    ///
+    /// `p` is full, and stays full between calls until
+    /// [`Candidates::forget_depths`]: then its `d_min` never falls, and a
+    /// window that held no candidate is not read again. (The open disc of
+    /// radius `d_min` around `p` holds no receiver: on a monotone 4-path
+    /// from `p` to a receiver in it, the first receiver after the last full
+    /// cell would be a candidate nearer than `d_min`. Full cells stay full
+    /// and receivers never come back, so no candidate appears in the disc.)
+    /// The window is only the cheaper route: the row search finds `d_min`
+    /// exactly whatever it holds.
     #[inline(always)]
     pub fn kernel_of<'a>(&'a mut self, p: usize, list: &mut Vec<(usize, f64)>) -> Kernel<'a> {
+        #[cfg(test)]
+        if let Some(skipped) = self.check {
+            self.check = Some(skipped + self.deep[p] as usize);
+            return tests::checked(self, p, list);
+        }
+        self.kernel_by_route(p, list)
+    }
+
+    #[inline(always)]
+    fn kernel_by_route<'a>(&'a mut self, p: usize, list: &mut Vec<(usize, f64)>) -> Kernel<'a> {
         if self.t.words == 1 {
-            let d2min = match self.window_kernel(p) {
+            let windowed = if self.deep[p] {
+                Windowed::Beyond
+            } else {
+                self.window_kernel(p)
+            };
+            let d2min = match windowed {
                 Windowed::Kernel {
                     bits,
                     entries,
@@ -325,7 +370,10 @@ impl Candidates {
                     });
                 }
                 Windowed::Nearest(d2min) => Some(d2min),
-                Windowed::Beyond => self.nearest_d2_one_word(p),
+                Windowed::Beyond => {
+                    self.deep[p] = true;
+                    self.nearest_d2_one_word(p)
+                }
             };
             if let Some(d2min) = d2min {
                 return match self.t.annuli.get(d2min) {
@@ -400,6 +448,13 @@ impl Candidates {
 
     pub fn clear(&mut self) {
         self.bits.iter_mut().for_each(|b| *b = 0);
+        self.forget_depths();
+    }
+
+    /// Drops what [`Candidates::kernel_of`] learnt of its senders' depths:
+    /// needed when a full cell may turn non-full (the gap rose).
+    pub fn forget_depths(&mut self) {
+        self.deep.iter_mut().for_each(|d| *d = false);
     }
 
     /// The column and row of cell `p`.
@@ -557,16 +612,16 @@ impl Candidates {
     /// beyond the tables or there is no candidate.
     #[inline(always)]
     fn nearest_d2_one_word(&self, p: usize) -> Option<usize> {
-        // A row with no candidate: farther than anything in the tables.
-        const EMPTY: usize = 1 << 20;
         let (sx, sy) = self.xy(p);
         let g = sy + GUARD; // the sender's row in `bits`
-        // The squared distance along a row to its nearest candidate.
+        // The squared distance along a row to its nearest candidate; an
+        // empty row gives 64², farther than anything in the tables, without
+        // a branch.
         let in_row = |row: u64| {
             let right = (row >> sx).trailing_zeros();
             let left = (row << (63 - sx)).leading_zeros();
             let d = right.min(left) as usize; // 64 when the row is empty
-            if d < 64 { d * d } else { EMPTY }
+            d * d
         };
         let mut best = in_row(self.bits[g]);
         let mut dy = 1;
@@ -591,16 +646,29 @@ impl Candidates {
         // rotated right by that much: the annulus exists only when
         // `w + |dx| ≤ 64`, so the bits rotated in from either end are
         // columns at or past `w`, which hold nothing.
-        let run = |pc: &Piece| {
-            let row = self.bits[g.wrapping_add_signed(pc.dy as isize)];
-            let cols = row.rotate_right((sx as u32).wrapping_add(pc.dx as u32));
-            (cols & u64::MAX >> pc.cut) << pc.pos
+        // The rows `g ∓ dy` of a piece, squeezed and placed.
+        let pair = |pc: &Piece, above: u64, below: u64| {
+            let turn = (sx as u32).wrapping_add(pc.dx as u32);
+            let (span, left) = (u64::MAX >> pc.cut, !(u64::MAX << pc.left));
+            let squeeze = |row: u64| {
+                let cols = row.rotate_right(turn) & span;
+                (cols & left) | (cols & !left) >> pc.gap
+            };
+            squeeze(above) << pc.pos[0] | squeeze(below) << pc.pos[1]
+        };
+        let rows = |pc: &Piece| {
+            let dy = pc.dy as usize;
+            pair(pc, self.bits[g - dy], self.bits[g + dy])
         };
         let (low, high) = ann.pieces.split_at(ann.split);
-        let bits = [
-            low.iter().fold(0, |acc, pc| acc | run(pc)),
-            high.iter().fold(0, |acc, pc| acc | run(pc)),
-        ];
+        // The sender's own row: a piece with an empty row below it.
+        let mut bits = [pair(&ann.centre, self.bits[g], 0), 0];
+        for pc in low {
+            bits[0] |= rows(pc);
+        }
+        for pc in high {
+            bits[1] |= rows(pc);
+        }
         let (mut total, mut entries) = (0.0, 0);
         for (k, &word) in bits.iter().enumerate() {
             let mut word = word;
@@ -673,6 +741,7 @@ impl Annulus {
         weight: impl Fn(usize, usize) -> f64,
     ) -> Option<Annulus> {
         let mut ann = Annulus {
+            centre: Piece::default(),
             pieces: Vec::new(),
             split: 0,
             offset: [0; 64 * ANNULUS_WORDS],
@@ -680,42 +749,59 @@ impl Annulus {
         };
         let mut pos = 0;
         for (dy, &span) in spans.iter().enumerate() {
-            let dy = dy as i64;
             if w + span as usize > 64 {
                 return None;
             }
-            for dy in if dy == 0 { vec![0] } else { vec![-dy, dy] } {
-                // The row's cells at `d² ≥ d2min`, as runs left to right.
-                let cells: Vec<i64> = (-span..=span)
-                    .filter(|dx| (dx * dx + dy * dy) as usize >= d2min)
-                    .collect();
-                // Runs a few cells apart share a piece: the cells between
-                // are nearer than `d_min`, so they hold no candidate.
-                for run in cells.chunk_by(|a, b| b - a <= PIECE_GAP + 1) {
-                    let (first, last) = (run[0], run[run.len() - 1]);
-                    let len = (last - first + 1) as usize;
-                    if pos % 64 + len > 64 {
-                        pos = pos.next_multiple_of(64); // runs never straddle
-                    }
-                    if pos + len > 64 * ANNULUS_WORDS {
-                        return None;
-                    }
-                    if pos >= 64 && ann.split == 0 {
-                        ann.split = ann.pieces.len();
-                    }
-                    ann.pieces.push(Piece {
-                        dy: dy as i8,
-                        dx: first as i8,
-                        cut: (64 - len) as u8,
-                        pos: (pos % 64) as u8,
-                    });
-                    for dx in first..=last {
-                        let d2 = (dx * dx + dy * dy) as usize;
-                        ann.offset[pos] = (dy * w as i64 + dx) as i32;
-                        ann.weight[pos] = if d2 >= d2min { weight(d2min, d2) } else { 0.0 };
-                        pos += 1;
-                    }
+            let (dy, a) = (dy as i64, span);
+            // The row's cells at `d² ≥ d2min`, left to right.
+            let cells: Vec<i64> = (-a..=a)
+                .filter(|dx| (dx * dx + dy * dy) as usize >= d2min)
+                .collect();
+            if cells.is_empty() {
+                if dy == 0 {
+                    // Never: `√d2min ≤ dx ≤ √d2min + 3τ` holds an integer.
+                    return None;
                 }
+                continue;
+            }
+            let runs: Vec<&[i64]> = cells.chunk_by(|l, r| r - l == 1).collect();
+            // One run, or two mirrored about `dx = 0`.
+            let (left, gap) = match runs[..] {
+                [run] => (run.len(), 0),
+                [l, r] => (l.len(), (r[0] - l[l.len() - 1] - 1) as usize),
+                _ => unreachable!("a row of an annulus has one run or two"),
+            };
+            let (len, rows) = (cells.len(), if dy == 0 { 1 } else { 2 });
+            if pos % 64 + rows * len > 64 {
+                pos = pos.next_multiple_of(64); // rows never straddle
+            }
+            if pos + rows * len > 64 * ANNULUS_WORDS {
+                return None;
+            }
+            if pos >= 64 && ann.split == 0 {
+                ann.split = ann.pieces.len();
+            }
+            let mut piece = Piece {
+                dy: dy as u8,
+                dx: -a as i8,
+                cut: (64 - (2 * a + 1)) as u8,
+                left: left as u8,
+                gap: gap as u8,
+                pos: [0; 2],
+            };
+            for (side, dy) in [-dy, dy].into_iter().take(rows).enumerate() {
+                piece.pos[side] = (pos % 64) as u8;
+                for &dx in &cells {
+                    ann.offset[pos] = (dy * w as i64 + dx) as i32;
+                    ann.weight[pos] = weight(d2min, (dx * dx + dy * dy) as usize);
+                    pos += 1;
+                }
+            }
+            if dy == 0 {
+                // The centre's second row is empty (see `packed`).
+                ann.centre = piece;
+            } else {
+                ann.pieces.push(piece);
             }
         }
         if pos <= 64 {
@@ -855,6 +941,38 @@ mod tests {
         out
     }
 
+    /// The entries of a kernel, any form.
+    fn entries(k: &Kernel, p: usize, list: &[(usize, f64)]) -> (Vec<(usize, f64)>, f64) {
+        let bits = |words: &[u64], offset: &[i32], weight: &[f64]| {
+            (0..64 * words.len())
+                .filter(|&i| words[i / 64] >> (i % 64) & 1 == 1)
+                .map(|i| ((p as isize + offset[i] as isize) as usize, weight[i]))
+                .collect::<Vec<_>>()
+        };
+        match k {
+            Kernel::Near(nk) => (bits(&[nk.bits], nk.offset, nk.weight), nk.total),
+            Kernel::Packed(pk) => (bits(&pk.bits, pk.offset, pk.weight), pk.total),
+            Kernel::Listed(l) => (list[..l.entries].to_vec(), l.total),
+        }
+    }
+
+    /// [`Candidates::kernel_of`] for `Candidates::check`: the kernel by its
+    /// route, checked against the plain listing of every row in reach.
+    pub(super) fn checked<'a>(
+        c: &'a mut Candidates,
+        p: usize,
+        list: &mut Vec<(usize, f64)>,
+    ) -> Kernel<'a> {
+        let mut want = Vec::new();
+        let want_total = c.list_wide(p, &mut want);
+        want.sort_by_key(|e| e.0);
+        let k = c.kernel_by_route(p, list);
+        let (got, total) = entries(&k, p, list);
+        assert_kernel(got, total, want.clone(), &format!("sender {p}"));
+        assert!((total - want_total).abs() < 1e-12, "sender {p}");
+        k
+    }
+
     /// `got` (any order) and its `total` are the brute-force kernel `want`.
     fn assert_kernel(mut got: Vec<(usize, f64)>, total: f64, want: Vec<(usize, f64)>, what: &str) {
         got.sort_by_key(|e| e.0);
@@ -883,7 +1001,7 @@ mod tests {
                     c.set(q, true);
                 }
             }
-            let mut k = Vec::new();
+            let mut k_list = Vec::new();
             // A sender is full, never a candidate itself.
             let senders: Vec<usize> = (0..w * h).filter(|&p| !c.get(p)).collect();
             // Twice: the second pass reads the window's decisions back from
@@ -891,33 +1009,25 @@ mod tests {
             for p in senders.iter().chain(&senders).copied() {
                 let what = format!("grid {w}x{h}, cell {p}");
                 let want = brute(&c, p);
-                let bits = |words: &[u64], offset: &[i32], weight: &[f64]| {
-                    (0..64 * words.len())
-                        .filter(|&i| words[i / 64] >> (i % 64) & 1 == 1)
-                        .map(|i| ((p as isize + offset[i] as isize) as usize, weight[i]))
-                        .collect::<Vec<_>>()
-                };
-                match c.kernel_of(p, &mut k) {
-                    Kernel::Near(nk) => {
-                        let got = bits(&[nk.bits], nk.offset, nk.weight);
-                        assert_kernel(got, nk.total, want.clone(), &format!("window, {what}"));
+                let k = c.kernel_of(p, &mut k_list);
+                let (got, total) = entries(&k, p, &k_list);
+                let route = match k {
+                    Kernel::Near(_) => {
                         near_hits += 1;
+                        "window"
                     }
-                    Kernel::Packed(pk) => {
-                        let got = bits(&pk.bits, pk.offset, pk.weight);
-                        assert_kernel(got, pk.total, want.clone(), &format!("packed, {what}"));
+                    Kernel::Packed(_) => {
                         packed_hits += 1;
+                        "packed"
                     }
-                    Kernel::Listed(l) => {
-                        let got = k[..l.entries].to_vec();
-                        assert_kernel(got, l.total, want, &format!("listed, {what}"))
-                    }
-                }
+                    Kernel::Listed(_) => "listed",
+                };
+                assert_kernel(got, total, want, &format!("{route}, {what}"));
             }
             for p in (0..w * h).step_by(7) {
-                let total = c.kernel(p, &mut k);
+                let total = c.kernel(p, &mut k_list);
                 assert_kernel(
-                    k.clone(),
+                    k_list.clone(),
                     total,
                     brute(&c, p),
                     &format!("grid {w}x{h}, cell {p}"),

@@ -517,6 +517,7 @@ impl Squeeze {
 
     /// Rebuilds candidates and voids from the full cells alone.
     fn rebuild_candidates_and_voids(&mut self) {
+        self.cand.forget_depths(); // full cells may have turned non-full
         self.flood_voids();
         for p in 0..self.v.len() {
             let receiver = !self.full[p] && !self.void[p];
@@ -795,6 +796,45 @@ mod tests {
             with_voids += (voids > 0) as usize;
         }
         assert!(with_voids > 50, "only {with_voids} cases trap air");
+    }
+
+    /// Every kernel of squeezes that spread discs of material far (senders
+    /// up to 20 cells behind the front, so every route of `kernel_of`;
+    /// fronts that meet and trap air) is the plain listing of the
+    /// candidates in reach. Most senders skip their window, deep the last
+    /// time they sent.
+    #[test]
+    fn every_kernel_of_a_squeeze_is_the_plain_listing() {
+        let grid = Grid {
+            nx: 50,
+            ny: 44,
+            cell: 0.5,
+        };
+        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut next = move |n: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % n
+        };
+        let mut skipped = 0;
+        for case in 0..4 {
+            let mut v0 = vec![0.0; grid.nx * grid.ny];
+            for _ in 0..1 + case {
+                let (cx, cy, r) = (next(50) as i64, next(44) as i64, 2 + next(4) as i64);
+                for (c, v) in v0.iter_mut().enumerate() {
+                    let (x, y) = ((c % grid.nx) as i64, (c / grid.nx) as i64);
+                    if (x - cx).pow(2) + (y - cy).pow(2) <= r * r {
+                        *v += 0.1 + 0.01 * next(10) as f64;
+                    }
+                }
+            }
+            let mut squeeze = Squeeze::new(grid);
+            squeeze.cand.check = Some(0);
+            squeeze.run(&v0, &[0.02], 32).expect("settles");
+            skipped += squeeze.cand.check.unwrap_or(0);
+        }
+        assert!(skipped > 1000, "only {skipped} senders skipped the window");
     }
 
     /// Each run of open bits by hand: kept whole when it holds a seed.
