@@ -30,45 +30,72 @@
 //! `--strategy direct` is the paper's set-up.
 
 use super::{BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, Strategy, run_seed};
+use crate::model::{Evaluation, Workspace};
 use crate::optimize::cmaes::{CmaesConfig, Minimized, minimize_batch};
 use crate::optimize::search::{SearchSpace, subdivide};
+use crate::path::Path;
+use rayon::prelude::*;
+use std::sync::Mutex;
 
 /// Evaluates candidates of one run and keeps its best path.
 struct Evaluator<'a> {
     problem: &'a Problem<'a>,
-    ws: crate::model::Workspace,
+    /// Workspaces for the candidates of a generation, which are evaluated
+    /// in parallel (see [`Evaluator::score_all`]).
+    spare: Mutex<Vec<Workspace>>,
     best: Option<BestPath>,
     not_settled: usize,
     progress: &'a Progress,
 }
 
 impl Evaluator<'_> {
-    /// Scores one `K`-segment stroke given as its free coordinates in
+    /// Scores `K`-segment strokes given as their free coordinates in
     /// `space`; a squeeze that does not settle scores `+inf` and is counted.
-    fn score(&mut self, space: &SearchSpace, x: &[f64]) -> f64 {
-        let path = space.path(x);
-        match self.problem.model.evaluate(&path, &mut self.ws) {
-            Ok(evaluation) => {
-                let value = evaluation.objective;
-                // Strictly lower, in evaluation order: the CMA-ES driver's rule.
-                if self
-                    .best
-                    .as_ref()
-                    .is_none_or(|b| value < b.evaluation.objective)
-                {
-                    self.best = Some(BestPath {
-                        x: x.to_vec(),
-                        path,
-                        evaluation,
-                    });
+    ///
+    /// The strokes are evaluated in parallel, so that a core whose runs are
+    /// done helps with the last runs' generations; an evaluation depends on
+    /// its path alone, whatever workspace it uses. The best path is then
+    /// kept in candidate order, as one at a time would.
+    fn score_all(&mut self, space: &SearchSpace, strokes: Vec<Vec<f64>>) -> Vec<f64> {
+        let model = self.problem.model;
+        let spare = &self.spare;
+        let scored: Vec<(Vec<f64>, Path, Option<Evaluation>)> = strokes
+            .into_par_iter()
+            .with_max_len(1)
+            .map(|x| {
+                let path = space.path(&x);
+                let taken = spare.lock().ok().and_then(|mut s| s.pop());
+                let mut ws = taken.unwrap_or_else(|| model.workspace());
+                let evaluation = model.evaluate(&path, &mut ws).ok();
+                if let Ok(mut s) = spare.lock() {
+                    s.push(ws);
                 }
-                value
-            }
-            Err(_) => {
+                (x, path, evaluation)
+            })
+            .collect();
+        let mut values = Vec::with_capacity(scored.len());
+        for (x, path, evaluation) in scored {
+            let Some(evaluation) = evaluation else {
                 self.not_settled += 1;
-                f64::INFINITY
+                values.push(f64::INFINITY);
+                continue;
+            };
+            let value = evaluation.objective;
+            // Strictly lower, in evaluation order: the CMA-ES driver's rule.
+            if self
+                .best
+                .as_ref()
+                .is_none_or(|b| value < b.evaluation.objective)
+            {
+                self.best = Some(BestPath {
+                    x,
+                    path,
+                    evaluation,
+                });
             }
+            values.push(value);
         }
+        values
     }
 
     fn best_value(&self) -> f64 {
@@ -89,10 +116,8 @@ impl Evaluator<'_> {
     ) -> Result<Minimized, RunsError> {
         let minimized = minimize_batch(
             |candidates| {
-                let values: Vec<f64> = candidates
-                    .iter()
-                    .map(|c| self.score(space, &to_stroke(c)))
-                    .collect();
+                let strokes = candidates.iter().map(|c| to_stroke(c)).collect();
+                let values = self.score_all(space, strokes);
                 self.progress.record(values.len(), self.best_value());
                 values
             },
@@ -116,7 +141,7 @@ pub fn run_one(
     let seed = run_seed(config.seed, i);
     let mut evaluator = Evaluator {
         problem,
-        ws: problem.model.workspace(),
+        spare: Mutex::new(vec![problem.model.workspace()]),
         best: None,
         not_settled: 0,
         progress,
