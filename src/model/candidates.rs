@@ -10,9 +10,12 @@
 //! - a 7×7 window around it: when it holds a candidate at `d² ≤ 5`, the
 //!   whole kernel lies inside (a memo by window pattern keeps what the
 //!   window decided); at `d²` 8, 9, 10 or 13 it still gives `d_min`;
-//! - otherwise the row search gives `d_min`, and the kernel is packed from
-//!   the annulus `d_min ≤ d ≤ d_min + 3τ` into at most two words, or read
-//!   row by row into a list past the annuli.
+//! - otherwise (and at once for a sender whose window held nothing the
+//!   last time: `d_min` never falls) the row search gives `d_min`, and the
+//!   kernel is packed from the annulus `d_min ≤ d ≤ d_min + 3τ` into two
+//!   words (rows read by rotates) or, farther from the front, four (rows
+//!   read by shifts); past those (`d_min` ≳ 26, or grids over 64 wide) it
+//!   is read row by row into a list.
 
 use std::sync::Arc;
 
@@ -22,6 +25,8 @@ pub const TAU_CELLS: f64 = 0.5;
 pub const REACH_CELLS: f64 = 3.0 * TAU_CELLS;
 /// Squared distances below which the weights come from a table.
 const TABLE_D2: usize = 1024;
+/// More than `max_d2 − d2min` for any `d2min < TABLE_D2` (3·31 + 3).
+const REACH_D2: usize = 128;
 // A row with no candidate reads as 64² (see `nearest_d2_one_word`).
 const _: () = assert!(64 * 64 >= TABLE_D2);
 /// Empty rows above and below the grid, so that searches within the
@@ -31,8 +36,12 @@ const GUARD: usize = 34;
 const WINDOW_R: usize = 3;
 const WINDOW_RINGS: usize = 4;
 const WINDOW_NEAREST: usize = 4;
-/// Words of a packed annulus (see [`Annulus`]).
+/// Words and bits of a packed annulus (see [`Annulus`]), and of a wide
+/// one, for the senders farther from the front.
 const ANNULUS_WORDS: usize = 2;
+const ANNULUS_BITS: usize = 64 * ANNULUS_WORDS;
+const WIDE_WORDS: usize = 4;
+const WIDE_BITS: usize = 64 * WIDE_WORDS;
 
 /// Candidate flags of a padded grid, one bit per cell, with the memo of
 /// the window; the tables they are read with are shared.
@@ -76,29 +85,30 @@ pub struct Tables {
     /// The 7×7 window of [`Candidates::kernel_of`].
     window: Window,
     /// The packed annulus of every `d2min` below its length, for senders
-    /// the windows cannot decide.
-    annuli: Vec<Annulus>,
+    /// the windows cannot decide; then the wide annuli of the next `d2min`.
+    annuli: Vec<Annulus<ANNULUS_WORDS, ANNULUS_BITS>>,
+    wide: Vec<Annulus<WIDE_WORDS, WIDE_BITS>>,
 }
 
 /// The kernel cells of one `d_min²` for one-word rows: every cell with
 /// `d_min² ≤ d² ≤ max_d2`, as one [`Piece`] per row offset `|dy|`.
 /// Nothing lies nearer than `d_min`, so these cells hold every candidate
 /// in reach. A sender's candidates in the pieces, packed side by side, are
-/// at most `64·ANNULUS_WORDS` bits: the kernel is read with one bit loop
-/// per word instead of one per row. Rows are packed in the order the row
+/// at most `W` words (`N = 64·W` bits): the kernel is read with one bit
+/// loop per word instead of one per row. Rows are packed in the order the row
 /// search reads them (the sender's row, then above and below at each
 /// `|dy|`), each left to right, so the weights are summed in the same
 /// order as [`Candidates::kernel`] sums them.
 #[derive(Debug, Clone)]
-struct Annulus {
+struct Annulus<const W: usize, const N: usize> {
     /// The sender's own row, in word 0.
     centre: Piece,
-    /// The row pairs of word 0, then those of word 1 from `split` on.
+    /// The row pairs of word 0, then those of word 1, …: word `k`'s end
+    /// at `ends[k]`.
     pieces: Vec<Piece>,
-    split: usize,
-    /// Grid offset `dy·w + dx` and weight of every packed bit.
-    offset: [i32; 64 * ANNULUS_WORDS],
-    weight: [f64; 64 * ANNULUS_WORDS],
+    ends: [usize; W],
+    /// Every packed bit's cell, as [`PackedKernel::entry`] reads it.
+    cells: [u32; N],
 }
 
 /// The cells of the rows `±dy` of an [`Annulus`] (the same on both, which
@@ -108,7 +118,7 @@ struct Annulus {
 /// out by a shift: the two runs `[−a, −b]` and `[b, a]` land side by side.
 #[derive(Debug, Clone, Copy, Default)]
 struct Piece {
-    /// The row offset `|dy|`.
+    /// The row offset `|dy|` (below 32).
     dy: u8,
     /// `−a`, the `dx` of the span's first cell.
     dx: i8,
@@ -162,20 +172,34 @@ pub struct NearKernel<'a> {
 /// candidates in reach, their grid offsets and weights by bit, and the
 /// weights' sum.
 #[derive(Debug, Clone, Copy)]
-pub struct PackedKernel<'a> {
-    pub bits: [u64; ANNULUS_WORDS],
+pub struct PackedKernel<'a, const W: usize, const N: usize> {
+    pub bits: [u64; W],
     /// The number of bits set.
     pub entries: u32,
-    pub weight: &'a [f64; 64 * ANNULUS_WORDS],
-    pub offset: &'a [i32; 64 * ANNULUS_WORDS],
+    /// By bit: the grid offset `dy·w + dx` in the low 16 bits, and
+    /// `d² − d_min²` above, which indexes `weights`.
+    cells: &'a [u32; N],
+    weights: &'a [f64; REACH_D2],
     pub total: f64,
+}
+
+impl<const W: usize, const N: usize> PackedKernel<'_, W, N> {
+    /// The grid offset and weight of bit `i`. (Four bytes a bit and the
+    /// weights of one `d_min²` keep what a kernel reads small.)
+    #[inline(always)]
+    pub fn entry(&self, i: usize) -> (i32, f64) {
+        let cell = self.cells[i % N];
+        let above = (cell >> 16) as usize % REACH_D2;
+        (cell as u16 as i16 as i32, self.weights[above])
+    }
 }
 
 /// The kernel of a sender, in the form its distance from the front allows.
 #[derive(Debug, Clone, Copy)]
 pub enum Kernel<'a> {
     Near(NearKernel<'a>),
-    Packed(PackedKernel<'a>),
+    Packed(PackedKernel<'a, ANNULUS_WORDS, ANNULUS_BITS>),
+    Wide(PackedKernel<'a, WIDE_WORDS, WIDE_BITS>),
     /// Written to the caller's list.
     Listed(Listed),
 }
@@ -240,6 +264,8 @@ impl Tables {
                 weights.push(weight(d_min, (d2 as f64).sqrt()));
             }
         }
+        // Slack after the last row, so that every row reads as `REACH_D2`.
+        weights.resize(weights.len() + REACH_D2, 0.0);
         // The largest `d2` with `√d2 ≤ √d2min + 3τ`, by `d2min < TABLE_D2`:
         // the same predicate as the spec's, decided once per integer.
         let max_d2: Vec<usize> = (0..TABLE_D2)
@@ -278,8 +304,11 @@ impl Tables {
             .max()
             .unwrap_or(0);
         let span_of = |d2min: usize| &spans[span_row[d2min]..span_row[d2min + 1]];
-        let annuli = (0..TABLE_D2)
-            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), weight_of))
+        let annuli: Vec<_> = (0..TABLE_D2)
+            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), true))
+            .collect();
+        let wide = (annuli.len()..TABLE_D2)
+            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), false))
             .collect();
         Tables {
             w,
@@ -295,6 +324,7 @@ impl Tables {
             spans,
             window,
             annuli,
+            wide,
         }
     }
 }
@@ -376,8 +406,11 @@ impl Candidates {
                 }
             };
             if let Some(d2min) = d2min {
-                return match self.t.annuli.get(d2min) {
-                    Some(ann) => Kernel::Packed(self.packed(p, ann)),
+                if let Some(ann) = self.t.annuli.get(d2min) {
+                    return Kernel::Packed(self.packed::<_, _, true>(p, d2min, ann));
+                }
+                return match self.t.wide.get(d2min - self.t.annuli.len()) {
+                    Some(ann) => Kernel::Wide(self.packed::<_, _, false>(p, d2min, ann)),
                     None => Kernel::Listed(self.list_one_word(p, d2min, list)),
                 };
             }
@@ -637,54 +670,71 @@ impl Candidates {
         (best < TABLE_D2).then_some(best)
     }
 
-    /// The kernel of `p` with `d_min² = d2min` packed from its annulus.
+    /// The kernel of `p` with `d_min² = d2min` packed from its annulus,
+    /// whose rows are read by a rotate when `ROTATE` (made so: `w + a ≤ 64`
+    /// for every piece, so the bits rotated in are columns at or past `w`,
+    /// which hold nothing), else by a shift either way.
     #[inline(always)]
-    fn packed<'a>(&'a self, p: usize, ann: &'a Annulus) -> PackedKernel<'a> {
+    fn packed<'a, const W: usize, const N: usize, const ROTATE: bool>(
+        &'a self,
+        p: usize,
+        d2min: usize,
+        ann: &'a Annulus<W, N>,
+    ) -> PackedKernel<'a, W, N> {
         let (sx, sy) = self.xy(p);
         let g = sy + GUARD;
-        // A run starting at column `sx + dx` is the low bits of its row
-        // rotated right by that much: the annulus exists only when
-        // `w + |dx| ≤ 64`, so the bits rotated in from either end are
-        // columns at or past `w`, which hold nothing.
-        // The rows `g ∓ dy` of a piece, squeezed and placed.
+        // The span of a piece starts at column `sx + dx`: bit 0 after a
+        // rotate right by that much, or after a shift right (left when it
+        // starts left of the grid).
         let pair = |pc: &Piece, above: u64, below: u64| {
-            let turn = (sx as u32).wrapping_add(pc.dx as u32);
-            let (span, left) = (u64::MAX >> pc.cut, !(u64::MAX << pc.left));
+            let start = sx as i32 + pc.dx as i32;
             let squeeze = |row: u64| {
-                let cols = row.rotate_right(turn) & span;
-                (cols & left) | (cols & !left) >> pc.gap
+                let cols = if ROTATE {
+                    row.rotate_right(start as u32)
+                } else {
+                    (row >> start.max(0)) << (-start).max(0)
+                } & u64::MAX >> pc.cut;
+                let left = cols & !(u64::MAX << pc.left);
+                left | (cols ^ left) >> pc.gap
             };
             squeeze(above) << pc.pos[0] | squeeze(below) << pc.pos[1]
         };
+        // The rows within 31 of the sender's, so that no read is checked.
+        let band: &[u64; 63] = self.bits[g - 31..=g + 31]
+            .try_into()
+            .expect("31 rows either side are within the guard rows");
         let rows = |pc: &Piece| {
-            let dy = pc.dy as usize;
-            pair(pc, self.bits[g - dy], self.bits[g + dy])
+            let dy = (pc.dy & 31) as usize;
+            pair(pc, band[31 - dy], band[31 + dy])
         };
-        let (low, high) = ann.pieces.split_at(ann.split);
         // The sender's own row: a piece with an empty row below it.
-        let mut bits = [pair(&ann.centre, self.bits[g], 0), 0];
-        for pc in low {
-            bits[0] |= rows(pc);
+        let mut bits = [0; W];
+        bits[0] = pair(&ann.centre, band[31], 0);
+        let mut from = 0;
+        for (word, &end) in bits.iter_mut().zip(&ann.ends) {
+            for pc in &ann.pieces[from..end] {
+                *word |= rows(pc);
+            }
+            from = end;
         }
-        for pc in high {
-            bits[1] |= rows(pc);
-        }
-        let (mut total, mut entries) = (0.0, 0);
+        let mut kernel = PackedKernel {
+            bits,
+            entries: 0,
+            cells: &ann.cells,
+            weights: self.t.weights[self.t.weight_row[d2min]..][..REACH_D2]
+                .try_into()
+                .expect("the weights end with a full row's slack"),
+            total: 0.0,
+        };
         for (k, &word) in bits.iter().enumerate() {
             let mut word = word;
             while word != 0 {
-                total += ann.weight[(k * 64 + word.trailing_zeros() as usize) % 128];
+                kernel.total += kernel.entry(k * 64 + word.trailing_zeros() as usize).1;
                 word &= word - 1;
-                entries += 1;
+                kernel.entries += 1;
             }
         }
-        PackedKernel {
-            bits,
-            entries,
-            weight: &ann.weight,
-            offset: &ann.offset,
-            total,
-        }
+        kernel
     }
 
     /// The kernel of `p` with `d_min² = d2min < TABLE_D2` for one-word
@@ -730,26 +780,28 @@ impl Candidates {
     }
 }
 
-impl Annulus {
+impl<const W: usize, const N: usize> Annulus<W, N> {
     /// The annulus of `d2min` (with its kernel's row half-widths `spans`,
-    /// as in [`Candidates`]) on a grid `w` wide, or `None` when it takes
-    /// more than `ANNULUS_WORDS` words or `w + |dx|` passes 64.
-    fn new(
-        d2min: usize,
-        w: usize,
-        spans: &[i64],
-        weight: impl Fn(usize, usize) -> f64,
-    ) -> Option<Annulus> {
+    /// as in [`Candidates`]) on a grid `w` wide, read by rotates or by
+    /// shifts; `None` when it takes more than `W` words, or a rotate is
+    /// asked for and `w + a` passes 64.
+    fn new(d2min: usize, w: usize, spans: &[i64], rotate: bool) -> Option<Annulus<W, N>> {
+        assert_eq!(N, 64 * W, "an annulus has 64 bits a word");
         let mut ann = Annulus {
             centre: Piece::default(),
             pieces: Vec::new(),
-            split: 0,
-            offset: [0; 64 * ANNULUS_WORDS],
-            weight: [0.0; 64 * ANNULUS_WORDS],
+            ends: [0; W],
+            cells: [0; N],
         };
         let mut pos = 0;
         for (dy, &span) in spans.iter().enumerate() {
-            if w + span as usize > 64 {
+            // A span is one word, and its rows lie within the guard rows.
+            let fits = if rotate {
+                w + span as usize <= 64
+            } else {
+                2 * span < 64
+            };
+            if !fits || dy >= 32 {
                 return None;
             }
             let (dy, a) = (dy as i64, span);
@@ -775,11 +827,8 @@ impl Annulus {
             if pos % 64 + rows * len > 64 {
                 pos = pos.next_multiple_of(64); // rows never straddle
             }
-            if pos + rows * len > 64 * ANNULUS_WORDS {
+            if pos + rows * len > N {
                 return None;
-            }
-            if pos >= 64 && ann.split == 0 {
-                ann.split = ann.pieces.len();
             }
             let mut piece = Piece {
                 dy: dy as u8,
@@ -789,11 +838,13 @@ impl Annulus {
                 gap: gap as u8,
                 pos: [0; 2],
             };
+            let word = pos / 64;
             for (side, dy) in [-dy, dy].into_iter().take(rows).enumerate() {
                 piece.pos[side] = (pos % 64) as u8;
                 for &dx in &cells {
-                    ann.offset[pos] = (dy * w as i64 + dx) as i32;
-                    ann.weight[pos] = weight(d2min, (dx * dx + dy * dy) as usize);
+                    let offset = i16::try_from(dy * w as i64 + dx).ok()?;
+                    let above = (dx * dx + dy * dy) as u32 - d2min as u32;
+                    ann.cells[pos] = offset as u16 as u32 | above << 16;
                     pos += 1;
                 }
             }
@@ -802,10 +853,10 @@ impl Annulus {
                 ann.centre = piece;
             } else {
                 ann.pieces.push(piece);
+                for end in &mut ann.ends[word..] {
+                    *end = ann.pieces.len();
+                }
             }
-        }
-        if pos <= 64 {
-            ann.split = ann.pieces.len();
         }
         Some(ann)
     }
@@ -943,15 +994,20 @@ mod tests {
 
     /// The entries of a kernel, any form.
     fn entries(k: &Kernel, p: usize, list: &[(usize, f64)]) -> (Vec<(usize, f64)>, f64) {
-        let bits = |words: &[u64], offset: &[i32], weight: &[f64]| {
+        let packed = |words: &[u64], entry: &dyn Fn(usize) -> (i32, f64)| {
             (0..64 * words.len())
                 .filter(|&i| words[i / 64] >> (i % 64) & 1 == 1)
-                .map(|i| ((p as isize + offset[i] as isize) as usize, weight[i]))
+                .map(|i| entry(i))
+                .map(|(offset, weight)| ((p as isize + offset as isize) as usize, weight))
                 .collect::<Vec<_>>()
         };
         match k {
-            Kernel::Near(nk) => (bits(&[nk.bits], nk.offset, nk.weight), nk.total),
-            Kernel::Packed(pk) => (bits(&pk.bits, pk.offset, pk.weight), pk.total),
+            Kernel::Near(nk) => (
+                packed(&[nk.bits], &|i| (nk.offset[i], nk.weight[i])),
+                nk.total,
+            ),
+            Kernel::Packed(pk) => (packed(&pk.bits, &|i| pk.entry(i)), pk.total),
+            Kernel::Wide(pk) => (packed(&pk.bits, &|i| pk.entry(i)), pk.total),
             Kernel::Listed(l) => (list[..l.entries].to_vec(), l.total),
         }
     }
@@ -1020,6 +1076,7 @@ mod tests {
                         packed_hits += 1;
                         "packed"
                     }
+                    Kernel::Wide(_) => "wide",
                     Kernel::Listed(_) => "listed",
                 };
                 assert_kernel(got, total, want, &format!("{route}, {what}"));

@@ -86,6 +86,8 @@ pub struct Squeeze {
     n_touched: usize,
     kernel: Vec<(usize, f64)>,
     lost_mm3: f64,
+    /// The CPU has BMI1, BMI2 and LZCNT (see [`Squeeze::run`]).
+    pub bit_instructions: bool,
     /// Work counters of the last run, for `timplan bench` and profiling.
     pub stats: SqueezeStats,
     /// Cells ever newly sealed (spec §3, intermediate voids).
@@ -142,6 +144,7 @@ impl Squeeze {
             n_touched: 0,
             kernel: Vec::with_capacity(64),
             lost_mm3: 0.0,
+            bit_instructions: has_bit_instructions(),
             stats: SqueezeStats::default(),
             sealed_cells: 0,
             checkpoints: Vec::new(),
@@ -159,6 +162,36 @@ impl Squeeze {
     /// Squeezes `v0` through the gap schedule and records every checkpoint
     /// (given in decreasing order) into `self.checkpoints`.
     pub fn run(&mut self, v0: &[f64], checkpoints: &[f64], steps: usize) -> Result<(), NotSettled> {
+        #[cfg(target_arch = "x86_64")]
+        if self.bit_instructions {
+            // SAFETY: the CPU has BMI1, BMI2 and LZCNT (`bit_instructions`).
+            return unsafe { self.run_with_bit_instructions(v0, checkpoints, steps) };
+        }
+        self.run_on_any_cpu(v0, checkpoints, steps)
+    }
+
+    /// [`Squeeze::run`] compiled for x86-64 CPUs with the bit-manipulation
+    /// instructions (BMI1, BMI2, LZCNT): shifts by a register, bit counts
+    /// and masks take fewer instructions in the routing. The same
+    /// operations give the same results; only their encoding differs.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "bmi1,bmi2,lzcnt")]
+    unsafe fn run_with_bit_instructions(
+        &mut self,
+        v0: &[f64],
+        checkpoints: &[f64],
+        steps: usize,
+    ) -> Result<(), NotSettled> {
+        self.run_on_any_cpu(v0, checkpoints, steps)
+    }
+
+    #[inline(always)]
+    fn run_on_any_cpu(
+        &mut self,
+        v0: &[f64],
+        checkpoints: &[f64],
+        steps: usize,
+    ) -> Result<(), NotSettled> {
         let grid = self.grid;
         let cell2 = grid.cell * grid.cell;
         self.v.iter_mut().for_each(|x| *x = 0.0);
@@ -238,6 +271,7 @@ impl Squeeze {
     /// the senders are exactly the cells that just became full; candidates
     /// change only around new full cells; and the air is flooded again only
     /// when a new full cell could split it (it is not a simple point).
+    #[inline(always)]
     fn settle(&mut self, h: f64, sum_v0: f64) -> Result<(), NotSettled> {
         let capacity = h * self.grid.cell * self.grid.cell;
         self.stats.gaps += 1;
@@ -569,6 +603,7 @@ impl Squeeze {
     /// `d_min + 3τ`, weights `exp(−(d − d_min)/τ)` normalised (spec §3 step 5).
     /// `TRACK` lists each receiver in `touched` (the first round lists the
     /// candidates instead).
+    #[inline(always)]
     fn route<const TRACK: bool>(&mut self, p: usize, excess: f64) {
         self.stats.senders += 1;
         let (delta, touched, n) = (&mut self.delta, &mut self.touched, self.n_touched);
@@ -577,23 +612,23 @@ impl Squeeze {
                 // The common case: a sender at the front.
                 let share = excess / k.total;
                 self.stats.kernel_entries += k.entries as u64;
-                self.n_touched = scatter::<TRACK, 64>(
-                    delta,
-                    touched,
-                    n,
-                    p,
-                    share,
-                    &[k.bits],
-                    k.offset,
-                    k.weight,
-                );
+                self.n_touched = scatter::<TRACK>(delta, touched, n, p, share, &[k.bits], |i| {
+                    (k.offset[i % 64], k.weight[i % 64])
+                });
                 return;
             }
             Kernel::Packed(k) => {
                 let share = excess / k.total;
                 self.stats.kernel_entries += k.entries as u64;
                 self.n_touched =
-                    scatter::<TRACK, 128>(delta, touched, n, p, share, &k.bits, k.offset, k.weight);
+                    scatter::<TRACK>(delta, touched, n, p, share, &k.bits, |i| k.entry(i));
+                return;
+            }
+            Kernel::Wide(k) => {
+                let share = excess / k.total;
+                self.stats.kernel_entries += k.entries as u64;
+                self.n_touched =
+                    scatter::<TRACK>(delta, touched, n, p, share, &k.bits, |i| k.entry(i));
                 return;
             }
             Kernel::Listed(listed) => listed,
@@ -615,29 +650,39 @@ impl Squeeze {
     }
 }
 
-/// Adds `share ×` the weight of every set bit of `words` (bit `i` of
-/// word `k` is entry `64k + i` of the tables) to `delta` at `p` plus the
-/// entry's offset. `TRACK` lists each first receipt in `touched` from
-/// slot `n`; returns the new count.
-#[allow(clippy::too_many_arguments)]
+/// Whether [`Squeeze::run`] may use BMI1, BMI2 and LZCNT.
+fn has_bit_instructions() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("bmi1")
+            && std::is_x86_feature_detected!("bmi2")
+            && std::is_x86_feature_detected!("lzcnt")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// Adds `share ×` the weight of every set bit of `words` to `delta` at `p`
+/// plus the bit's offset (`entry(64k + i)` for bit `i` of word `k`).
+/// `TRACK` lists each first receipt in `touched` from slot `n`; returns the
+/// new count.
 #[inline(always)]
-fn scatter<const TRACK: bool, const N: usize>(
+fn scatter<const TRACK: bool>(
     delta: &mut [f64],
     touched: &mut [usize],
     mut n: usize,
     p: usize,
     share: f64,
     words: &[u64],
-    offset: &[i32; N],
-    weight: &[f64; N],
+    entry: impl Fn(usize) -> (i32, f64),
 ) -> usize {
     for (k, &word) in words.iter().enumerate() {
         let mut bits = word;
         while bits != 0 {
-            let i = (k * 64 + bits.trailing_zeros() as usize) % N;
+            let (offset, weight) = entry(k * 64 + bits.trailing_zeros() as usize);
             bits &= bits - 1;
-            let q = p.wrapping_add_signed(offset[i] as isize);
-            receive::<TRACK>(delta, touched, &mut n, q, share * weight[i]);
+            let q = p.wrapping_add_signed(offset as isize);
+            receive::<TRACK>(delta, touched, &mut n, q, share * weight);
         }
     }
     n
@@ -835,6 +880,47 @@ mod tests {
             skipped += squeeze.cand.check.unwrap_or(0);
         }
         assert!(skipped > 1000, "only {skipped} senders skipped the window");
+    }
+
+    /// The squeeze compiled for the bit-manipulation instructions gives the
+    /// same bits as the one for any CPU (where the CPU has them).
+    #[test]
+    fn both_builds_of_the_squeeze_agree() {
+        if !super::has_bit_instructions() {
+            return; // only the build for any CPU can run here
+        }
+        let grid = Grid {
+            nx: 50,
+            ny: 44,
+            cell: 0.5,
+        };
+        let v0: Vec<f64> = (0..grid.nx * grid.ny)
+            .map(|c| {
+                let (x, y) = ((c % grid.nx) as f64, (c / grid.nx) as f64);
+                let ring = ((x - 25.0).hypot(y - 22.0) - 12.0).abs();
+                let line = (y - 0.6 * x - 5.0).abs();
+                if ring < 1.5 || line < 1.0 { 0.12 } else { 0.0 }
+            })
+            .collect();
+        let mut runs = [true, false].map(|bit_instructions| {
+            let mut squeeze = Squeeze::new(grid);
+            squeeze.bit_instructions = bit_instructions;
+            squeeze.run(&v0, &[0.05, 0.02], 32).expect("settles");
+            squeeze
+        });
+        let [fast, any] = &mut runs;
+        assert!(fast.stats.senders > 1000, "{:?}", fast.stats);
+        assert_eq!(fast.stats, any.stats);
+        assert_eq!(fast.sealed_cells, any.sealed_cells);
+        for (a, b) in fast.checkpoints.iter().zip(&any.checkpoints) {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a.v), bits(&b.v));
+            assert_eq!(a.voids, b.voids);
+            assert_eq!(
+                a.lost_in_squeeze_mm3.to_bits(),
+                b.lost_in_squeeze_mm3.to_bits()
+            );
+        }
     }
 
     /// Each run of open bits by hand: kept whole when it holds a seed.
