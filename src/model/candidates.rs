@@ -434,9 +434,11 @@ impl Candidates {
         let (sx, sy) = self.xy(p);
         let win = &self.t.window;
         let mut bits = 0u64;
-        for k in 0..SIDE {
-            // Rows off the grid hold nothing.
-            let row = self.bits[sy + GUARD + k - R];
+        // Rows off the grid are guard rows and hold nothing.
+        let rows: &[u64; SIDE] = self.bits[sy + GUARD - R..][..SIDE]
+            .try_into()
+            .expect("the window's rows are within the guard rows");
+        for (k, &row) in rows.iter().enumerate() {
             // `w + R ≤ 64`: the bits rotated in from either end are
             // columns at or past `w`, which hold nothing.
             let cols = row.rotate_right((sx as u32).wrapping_sub(R as u32));
