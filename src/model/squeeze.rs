@@ -8,7 +8,7 @@
 //!
 //! All buffers live in [`Squeeze`] and are reused between evaluations.
 
-use super::candidates::{Candidates, Kernel, Tables};
+use super::candidates::{Candidates, Kernel, PackedKernel, Tables};
 use crate::product::Grid;
 use std::sync::Arc;
 
@@ -618,17 +618,13 @@ impl Squeeze {
                 return;
             }
             Kernel::Packed(k) => {
-                let share = excess / k.total;
                 self.stats.kernel_entries += k.entries as u64;
-                self.n_touched =
-                    scatter::<TRACK>(delta, touched, n, p, share, &k.bits, |i| k.entry(i));
+                self.n_touched = scatter_packed::<TRACK, _, _>(delta, touched, n, p, excess, &k);
                 return;
             }
             Kernel::Wide(k) => {
-                let share = excess / k.total;
                 self.stats.kernel_entries += k.entries as u64;
-                self.n_touched =
-                    scatter::<TRACK>(delta, touched, n, p, share, &k.bits, |i| k.entry(i));
+                self.n_touched = scatter_packed::<TRACK, _, _>(delta, touched, n, p, excess, &k);
                 return;
             }
             Kernel::Listed(listed) => listed,
@@ -686,6 +682,20 @@ fn scatter<const TRACK: bool>(
         }
     }
     n
+}
+
+/// [`scatter`] of `excess` over a packed kernel.
+#[inline(always)]
+fn scatter_packed<const TRACK: bool, const W: usize, const N: usize>(
+    delta: &mut [f64],
+    touched: &mut [usize],
+    n: usize,
+    p: usize,
+    excess: f64,
+    k: &PackedKernel<W, N>,
+) -> usize {
+    let share = excess / k.total;
+    scatter::<TRACK>(delta, touched, n, p, share, &k.bits, |i| k.entry(i))
 }
 
 /// Adds `amount` to `delta[q]`; `TRACK` lists `q` in `touched` at slot `n`
@@ -765,6 +775,16 @@ mod tests {
     use super::{Squeeze, fill_runs};
     use crate::product::Grid;
 
+    /// Marsaglia's xorshift64 from `state` (not 0).
+    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        }
+    }
+
     /// The simple-point table against its definition, by a flood on the
     /// 3×3 neighbourhood without its centre: the open 4-neighbours are
     /// simple when one 4-connected flood through open cells reaches them all.
@@ -812,13 +832,7 @@ mod tests {
             ny: 23,
             cell: 0.5,
         };
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         let mut with_voids = 0;
         for case in 0..300 {
             let mut by_rows = Squeeze::new(grid);
@@ -855,13 +869,8 @@ mod tests {
             ny: 44,
             cell: 0.5,
         };
-        let mut state = 0x853c_49e6_748f_ea9bu64;
-        let mut next = move |n: u64| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state % n
-        };
+        let mut random = xorshift(0x853c_49e6_748f_ea9b);
+        let mut next = move |n: u64| random() % n;
         let mut skipped = 0;
         for case in 0..4 {
             let mut v0 = vec![0.0; grid.nx * grid.ny];
@@ -946,13 +955,7 @@ mod tests {
 
     #[test]
     fn fill_runs_keeps_every_seeded_run_whole() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
         for _ in 0..20_000 {
             let (open, seed) = (next() | next(), next() & next() & next());
             assert_eq!(
