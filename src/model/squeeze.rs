@@ -86,8 +86,9 @@ pub struct Squeeze {
     n_touched: usize,
     kernel: Vec<(usize, f64)>,
     lost_mm3: f64,
-    /// The CPU has BMI1, BMI2 and LZCNT (see [`Squeeze::run`]).
-    pub bit_instructions: bool,
+    /// The CPU has BMI1, BMI2 and LZCNT (see [`Squeeze::run`]). Private:
+    /// `run` relies on it to call the build that needs them.
+    bit_instructions: bool,
     /// Work counters of the last run, for `timplan bench` and profiling.
     pub stats: SqueezeStats,
     /// Cells ever newly sealed (spec §3, intermediate voids).
