@@ -34,7 +34,8 @@ struct Piece {
 }
 
 impl Piece {
-    fn new(a: Point, b: Point, stroke: usize, seq: usize) -> Piece {
+    /// The capsule of radius `r` around `a → b`.
+    fn new(a: Point, b: Point, r: f64, stroke: usize, seq: usize) -> Piece {
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let len = dx.hypot(dy);
         let dir = if len > 0.0 {
@@ -47,8 +48,8 @@ impl Piece {
             b,
             stroke,
             seq,
-            y_lo: f64::NEG_INFINITY,
-            y_hi: f64::INFINITY,
+            y_lo: a[1].min(b[1]) - r,
+            y_hi: a[1].max(b[1]) + r,
             dir,
         }
     }
@@ -76,13 +77,9 @@ impl InitialVoids {
         refine: usize,
     ) -> f64 {
         let r = bead_width_mm / 2.0;
-        self.collect_pieces(layout);
+        self.collect_pieces(layout, r);
         if !self.any_cycle(bead_width_mm) {
             return 0.0;
-        }
-        for p in &mut self.pieces {
-            p.y_lo = p.a[1].min(p.b[1]) - r;
-            p.y_hi = p.a[1].max(p.b[1]) + r;
         }
         let pixel = grid.cell / refine as f64;
         let (cols, rows) = ((grid.nx * refine) as i64, (grid.ny * refine) as i64);
@@ -91,8 +88,8 @@ impl InitialVoids {
         for p in &self.pieces {
             x0 = x0.min(p.a[0].min(p.b[0]) - r);
             x1 = x1.max(p.a[0].max(p.b[0]) + r);
-            y0 = y0.min(p.a[1].min(p.b[1]) - r);
-            y1 = y1.max(p.a[1].max(p.b[1]) + r);
+            y0 = y0.min(p.y_lo);
+            y1 = y1.max(p.y_hi);
         }
         let c0 = ((x0 / pixel).floor() as i64 - 1).max(0);
         let c1 = ((x1 / pixel).ceil() as i64 + 1).min(cols - 1);
@@ -155,7 +152,8 @@ impl InitialVoids {
         enclosed as f64 * pixel * pixel
     }
 
-    fn collect_pieces(&mut self, layout: &Layout) {
+    /// The capsules of radius `r` of `layout`'s segments and dots.
+    fn collect_pieces(&mut self, layout: &Layout, r: f64) {
         self.pieces.clear();
         for (s, &first) in layout.stroke_starts.iter().enumerate() {
             let last = layout
@@ -166,13 +164,13 @@ impl InitialVoids {
             let mut seq = 0;
             for piece in &layout.pieces[first..last] {
                 if piece.a != piece.b {
-                    self.pieces.push(Piece::new(piece.a, piece.b, s, seq));
+                    self.pieces.push(Piece::new(piece.a, piece.b, r, s, seq));
                     seq += 1;
                 }
             }
         }
         for &(at, _) in &layout.dots {
-            self.pieces.push(Piece::new(at, at, usize::MAX, 0));
+            self.pieces.push(Piece::new(at, at, r, usize::MAX, 0));
         }
     }
 
