@@ -518,11 +518,8 @@ impl Candidates {
     #[inline(always)]
     fn nearest_in_row(&self, y: usize, x: usize) -> usize {
         if self.t.words == 1 {
-            // One word per row (grids up to 62 cells wide): two bit counts.
-            let row = self.bits[y + GUARD];
-            let right = (row >> x).trailing_zeros() as usize;
-            let left = (row << (63 - x)).leading_zeros() as usize;
-            let d = right.min(left);
+            // One word per row (grids up to 62 cells wide).
+            let d = row_distance(self.bits[y + GUARD], x);
             return if d < 64 { d } else { usize::MAX };
         }
         self.nearest_in_wide_row(y, x).unwrap_or(usize::MAX)
@@ -652,12 +649,7 @@ impl Candidates {
         // The squared distance along a row to its nearest candidate; an
         // empty row gives 64², farther than anything in the tables, without
         // a branch.
-        let in_row = |row: u64| {
-            let right = (row >> sx).trailing_zeros();
-            let left = (row << (63 - sx)).leading_zeros();
-            let d = right.min(left) as usize; // 64 when the row is empty
-            d * d
-        };
+        let in_row = |row: u64| row_distance(row, sx).pow(2);
         let mut best = in_row(self.bits[g]);
         let mut dy = 1;
         while dy * dy < best {
@@ -955,6 +947,15 @@ fn decide(win: &Window, bits: u64) -> Memo {
         key: bits | (kernel.count_ones() as u64) << 49 | (k as u64) << 56,
         total,
     }
+}
+
+/// The distance along a one-word row from column `x` to its nearest set
+/// bit: two bit counts; 64 when the row is empty.
+#[inline(always)]
+fn row_distance(row: u64, x: usize) -> usize {
+    let right = (row >> x).trailing_zeros();
+    let left = (row << (63 - x)).leading_zeros();
+    right.min(left) as usize
 }
 
 fn mask(cells: &[(i64, i64)], keep: impl Fn((i64, i64)) -> bool) -> u64 {
