@@ -1,4 +1,4 @@
-//! The process model (`spec/model.md`, model version 1): a path is laid on
+//! The process model (`spec/model.md`, model version 2): a path is laid on
 //! the product's grid (deposit, §2), squeezed through the gap schedule (§3)
 //! and scored (§4, §5).
 //!
@@ -13,6 +13,11 @@ pub mod edt;
 pub mod objective;
 pub mod squeeze;
 pub mod voids;
+
+/// The version of `spec/model.md` this model implements. It is written into
+/// every output that carries results, so that results of different model
+/// versions are never compared or resumed as one.
+pub const MODEL_VERSION: u32 = 2;
 
 use crate::path::Path;
 use crate::product::{Grid, Masks, ObjectiveConfig, Process, Product};
@@ -176,10 +181,20 @@ impl Model {
 
     fn score(&self, ws: &Workspace, area_init_mm2: f64) -> Evaluation {
         let (cell2, config) = (self.grid.cell * self.grid.cell, &self.objective);
+        let amount = ws.layout.amount_mm3;
+        let lost_in_deposit = amount - ws.v0.iter().sum::<f64>();
         let mut terms = Terms::default();
         for cp in &ws.squeeze.checkpoints {
-            let [cool, over, tab] =
-                objective::coverage_terms(&cp.m_comp, &self.masks, &self.weights, config);
+            // §4.1 (version 2): all that has left the grid by this checkpoint.
+            let lost_h = lost_in_deposit + cp.lost_in_squeeze_mm3;
+            let lost_cells = lost_h / (cp.gap_mm * cell2);
+            let [cool, over, tab] = objective::coverage_terms(
+                &cp.m_comp,
+                lost_cells,
+                &self.masks,
+                &self.weights,
+                config,
+            );
             terms.comp_cool += cool;
             terms.comp_over += over;
             terms.comp_tab += tab;
@@ -198,7 +213,6 @@ impl Model {
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let coverage = dot(&widest.m_comp, &self.masks.cool) / self.cool_sum;
         let taboo = dot(&narrowest.m_comp, &self.masks.tab) / self.cool_sum;
-        let amount = ws.layout.amount_mm3;
         let total: f64 = narrowest.v.iter().sum();
         let inside = dot(&narrowest.v, &self.masks.cool);
         let lost = amount - total;

@@ -101,16 +101,22 @@ impl Terms {
     }
 }
 
-/// `(L_cool, L_over, L_tab)` at one checkpoint (§4.1).
+/// `(L_cool, L_over, L_tab)` at one checkpoint (§4.1). `lost_cells` is
+/// `n_lost = lost_h / (h · cell²)`: the cells that the material which has
+/// left the grid by this checkpoint would wet beyond it. Since version 2 it
+/// is overflow, the farthest there is (weight `f_area(1)` in S-area), so
+/// paste pushed off the grid is never free.
 pub fn coverage_terms(
     m_comp: &[f64],
+    lost_cells: f64,
     masks: &Masks,
     weights: &Weights,
     config: &ObjectiveConfig,
 ) -> [f64; 3] {
     match &weights.area {
         None => {
-            // S-con: cover_t = min(Σ M_comp·M_t / Σ M_cool, 1).
+            // S-con: cover_t = min(Σ M_comp·M_t / Σ M_cool, 1), and
+            // cover_over also counts n_lost.
             let (mut cool, mut over, mut tab, mut total) = (0.0, 0.0, 0.0, 0.0);
             for c in 0..m_comp.len() {
                 cool += m_comp[c] * masks.cool[c];
@@ -122,12 +128,13 @@ pub fn coverage_terms(
             let f = config.f_con;
             [
                 f.apply(1.0 - cover(cool)),
-                f.apply(cover(over)),
+                f.apply(cover(over + lost_cells)),
                 f.apply(cover(tab)),
             ]
         }
         Some([w_cool, w_over, w_tab]) => {
-            // S-area: cover_t = clamp(Σ [M_comp > 0]·W_t / Σ W_cool, 0, 1).
+            // S-area: cover_t = clamp(Σ [M_comp > 0]·W_t / Σ W_cool, 0, 1),
+            // and cover_over also counts n_lost cells of weight f_area(1).
             let (mut cool, mut over, mut tab) = (0.0, 0.0, 0.0);
             for c in 0..m_comp.len() {
                 if m_comp[c] > 0.0 {
@@ -137,7 +144,8 @@ pub fn coverage_terms(
                 }
             }
             let cover = |x: f64| (x / weights.area_cool_sum).clamp(0.0, 1.0);
-            [1.0 - cover(cool), cover(over), cover(tab)]
+            let lost = lost_cells * config.f_area.apply(1.0);
+            [1.0 - cover(cool), cover(over + lost), cover(tab)]
         }
     }
 }
