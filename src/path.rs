@@ -77,6 +77,13 @@ impl Path {
             .fold(0.0, |a, b| a + b)
     }
 
+    /// Whether the path lays nothing on the grid: its strokes have zero total
+    /// length and it has no dots (`spec/model.md §2`: then `V0 = 0` and all
+    /// of the amount is lost). The commands refuse such a path as input.
+    pub fn lays_nothing(&self) -> bool {
+        self.length_mm() == 0.0 && self.dots.is_empty()
+    }
+
     /// Number of segments (pieces between consecutive points) of all strokes.
     pub fn segment_count(&self) -> usize {
         self.strokes.iter().map(|s| s.len().saturating_sub(1)).sum()

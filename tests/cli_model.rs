@@ -147,3 +147,68 @@ fn bench_reports_microseconds_per_evaluation() {
     assert!(got["us_per_eval"].as_f64().unwrap() > 0.0);
     assert!(got["seconds"].as_f64().unwrap() > 0.0);
 }
+
+/// A path that lays nothing (spec §2: zero total stroke length, no dots) is
+/// bad input for every command that reads a path, not a score: each says
+/// so, exits 2 and writes nothing.
+#[test]
+fn a_path_that_lays_nothing_is_refused_by_every_command_that_reads_one() {
+    let (product, _) = case("02-serpentine-screw-holes");
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text) in [
+        ("empty.json", r#"{"strokes": []}"#),
+        (
+            "points.json",
+            r#"{"strokes": [[[10, 10], [10, 10]], [[5, 5]]]}"#,
+        ),
+    ] {
+        let file = dir.path().join(name);
+        std::fs::write(&file, text).unwrap();
+        let file = file.to_str().unwrap();
+        let program = dir.path().join("out.ngc");
+        let program = program.to_str().unwrap();
+        for args in [
+            vec!["evaluate", &product, file],
+            vec!["evaluate", &product, file, "--json"],
+            vec!["bench", &product, file, "--evals", "1"],
+            vec![
+                "export",
+                &product,
+                file,
+                "--machine",
+                "linuxcnc-gantry",
+                "-o",
+                program,
+            ],
+            vec!["check", &product, file, "--machine", "linuxcnc-gantry"],
+        ] {
+            let out = timplan(&args);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert!(
+                err.contains(name) && err.contains("lays nothing") && err.contains("no dots"),
+                "{args:?}: {err}"
+            );
+            assert!(out.stdout.is_empty(), "{args:?} printed a result");
+        }
+        assert!(!std::path::Path::new(program).exists());
+    }
+}
+
+#[test]
+fn evaluate_json_names_the_model_version_and_writes_no_negative_zero() {
+    let (product, path) = case("01-straight-bead");
+    let out = timplan(&["evaluate", &product, &path, "--json"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let got: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(got["model_version"], 2);
+    assert!(
+        !text.contains("-0.0,") && !text.contains("-0.0\n"),
+        "{text}"
+    );
+    let out = timplan(&["evaluate", &product, &path]);
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(!table.contains("-0.000"), "{table}");
+    assert!(table.contains("lost off the grid"), "{table}");
+}

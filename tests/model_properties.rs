@@ -24,3 +24,6 @@ mod convergence;
 
 #[path = "model_properties/amount.rs"]
 mod amount;
+
+#[path = "model_properties/lost.rs"]
+mod lost;

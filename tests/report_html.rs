@@ -14,6 +14,7 @@ fn metrics(coverage: f64, converged: bool) -> Metrics {
         taboo: 0.0,
         converged,
         amount_mm3: 300.0,
+        lost_mm3: 12.5,
         objective: 0.08646,
         terms: vec![
             ("comp_over".into(), 0.08646),
@@ -50,6 +51,7 @@ fn page<'a>(small: &'a SmallScene, converged: bool) -> ReportPage<'a> {
     ];
     ReportPage {
         product: "Pad <rev \"B\"> & co",
+        model_version: 7,
         summary: vec![
             ("machine".into(), "linuxcnc <lab>".into()),
             ("runs".into(), "2 × 1000".into()),
@@ -111,7 +113,7 @@ fn it_shows_the_picture_metrics_chart_and_every_run_with_a_thumbnail() {
             "Best path",
             "Metrics",
             "Convergence",
-            "Runs, best first"
+            "Runs, best first: converged runs first"
         ]
     );
     // The best picture (5 panels), the chart, and one thumbnail per run.
@@ -192,4 +194,27 @@ fn the_same_page_gives_the_same_bytes() {
         report_html(&page(&small, true)).unwrap(),
         report_html(&page(&small, true)).unwrap()
     );
+}
+
+#[test]
+fn the_page_names_its_model_version_and_the_paste_lost_off_the_grid() {
+    let small = SmallScene::new();
+    let html = report_html(&page(&small, true)).unwrap();
+    assert!(html.contains("Model: spec/model.md, version 7."), "footer");
+    let elements = parse(&html).unwrap();
+    let cells: Vec<&str> = elements
+        .iter()
+        .filter(|e| e.name == "td" || e.name == "th")
+        .map(|e| e.text.as_str())
+        .collect();
+    let at = cells
+        .iter()
+        .position(|c| *c == "lost off the grid")
+        .expect("a metrics row for the lost paste");
+    assert_eq!(cells[at + 1], "12.5 mm³");
+    let paragraph = elements
+        .iter()
+        .find(|e| e.name == "p" && e.text.contains("Converged runs come first"))
+        .expect("the runs table says why converged runs come first");
+    assert!(paragraph.text.contains("not usable"), "{}", paragraph.text);
 }

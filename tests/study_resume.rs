@@ -148,3 +148,28 @@ fn a_line_from_another_seed_is_refused() {
     let err = refused(s.study("out", &["--runs", "2"]));
     assert!(err.contains("runs.jsonl:1: run 0 has seed 12345"), "{err}");
 }
+
+/// A folder scored by model version 1 (its `study.json` predates the
+/// `model_version` field) is another study: its objectives gave lost paste
+/// for free. Resuming it is refused, and the message says why.
+#[test]
+fn a_study_of_model_version_1_is_refused_on_resume() {
+    let s = Setup::new();
+    ok(s.study("out", &["--runs", "2"]));
+    let header = String::from_utf8(s.read("out/study.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&header).unwrap();
+    let identity = v["identity"]
+        .as_object_mut()
+        .expect("identity in study.json");
+    assert_eq!(identity.remove("model_version"), Some(serde_json::json!(2)));
+    std::fs::write(s.path("out/study.json"), v.to_string()).unwrap();
+    let before = s.read("out/runs.jsonl");
+    let err = refused(s.study("out", &["--runs", "2"]));
+    assert!(err.contains("model version 1 vs 2"), "{err}");
+    assert!(err.contains("leaves the grid counts as overflow"), "{err}");
+    assert_eq!(
+        s.read("out/runs.jsonl"),
+        before,
+        "the refused folder is left as it was"
+    );
+}

@@ -3,7 +3,7 @@
 use super::{Outcome, inputs};
 use anyhow::Result;
 use std::path::PathBuf;
-use timplan::model::{Evaluation, Model, ModelOptions};
+use timplan::model::{Evaluation, MODEL_VERSION, Model, ModelOptions};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -41,10 +41,13 @@ pub fn run(args: Args) -> Result<Outcome> {
     Ok(Outcome::Ok)
 }
 
-/// The `--json` object of the issue: metrics at top level, `terms` inside.
+/// The `--json` object of the issue: metrics at top level, `terms` inside,
+/// and the model version they were computed with. A negative zero (an
+/// empty sum, `-ln 1`) is written as 0.
 pub fn evaluation_json(eval: &Evaluation) -> serde_json::Value {
     let m = &eval.metrics;
-    serde_json::json!({
+    let mut value = serde_json::json!({
+        "model_version": MODEL_VERSION,
         "objective": eval.objective,
         "coverage": m.coverage,
         "taboo": m.taboo,
@@ -58,20 +61,44 @@ pub fn evaluation_json(eval: &Evaluation) -> serde_json::Value {
         "initial_void_area_mm2": eval.initial_void_area_mm2,
         "sealed_cells": eval.sealed_cells,
         "terms": eval.terms,
-    })
+    });
+    without_negative_zeros(&mut value);
+    value
+}
+
+/// Replaces every `-0.0` in `value` by `0.0`.
+pub fn without_negative_zeros(value: &mut serde_json::Value) {
+    match value {
+        serde_json::Value::Number(n) if n.as_f64() == Some(0.0) && n.is_f64() => {
+            *value = serde_json::json!(0.0);
+        }
+        serde_json::Value::Array(items) => items.iter_mut().for_each(without_negative_zeros),
+        serde_json::Value::Object(map) => map.values_mut().for_each(without_negative_zeros),
+        _ => {}
+    }
+}
+
+/// `x` with `decimals` decimals, never as "-0.000": a value that rounds
+/// to zero prints without its sign.
+pub fn fixed(x: f64, decimals: usize) -> String {
+    let text = format!("{x:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
 }
 
 pub fn evaluation_text(name: &str, eval: &Evaluation) -> String {
     let m = &eval.metrics;
     let t = &eval.terms;
-    let pct = |x: f64| format!("{:.2} %", 100.0 * x);
+    let pct = |x: f64| format!("{} %", fixed(100.0 * x, 2));
     let overflow = m
         .overflow_ratio
-        .map(|r| format!("{r:.4}"))
+        .map(|r| fixed(r, 4))
         .unwrap_or_else(|| "n/a (nothing inside)".into());
     let mut out = String::new();
-    out += &format!("{name}\n");
-    out += &format!("  objective        {:.6}\n", eval.objective);
+    out += &format!("{name}   (model version {MODEL_VERSION})\n");
+    out += &format!("  objective        {}\n", fixed(eval.objective, 6));
     out += &format!("  coverage         {}   (widest gap)\n", pct(m.coverage));
     out += &format!("  taboo            {}   (narrowest gap)\n", pct(m.taboo));
     out += &format!(
@@ -80,18 +107,18 @@ pub fn evaluation_text(name: &str, eval: &Evaluation) -> String {
         pct(m.void_init),
         pct(m.void_med)
     );
-    out += &format!("  overflow ratio   {overflow}\n");
     out += &format!(
-        "  amount           {:.3} mm³   (lost {:.3} mm³)\n",
-        m.amount_mm3, m.lost_mm3
+        "  overflow ratio   {overflow}   (lost off the grid {} mm³, counted as overflow)\n",
+        fixed(m.lost_mm3, 3)
     );
+    out += &format!("  amount           {} mm³\n", fixed(m.amount_mm3, 3));
     out += &format!(
         "  converged        {}   (coverage ≥ 80 %, taboo ≤ 1 %, voids ≤ 5 %)\n",
         if m.converged { "yes" } else { "NO" }
     );
     out += "  terms\n";
     for (k, v) in t.entries() {
-        out += &format!("    {k:<15} {:.6}\n", v + 0.0); // + 0.0: no "-0"
+        out += &format!("    {k:<15} {}\n", fixed(v, 6));
     }
     out
 }

@@ -13,7 +13,23 @@ pub fn product(file: &FsPath) -> Result<Product> {
 }
 
 pub fn path(file: &FsPath) -> Result<Path> {
-    Ok(Path::load(file)?)
+    lays_something(file, Path::load(file)?)
+}
+
+/// Refuses a path that lays nothing (`spec/model.md §2`): it is bad input,
+/// not a perfect or a terrible score.
+fn lays_something(file: &FsPath, path: Path) -> Result<Path> {
+    if path.lays_nothing() {
+        bail!(
+            "{}: the path lays nothing: its strokes have zero total length ({} stroke(s), {} \
+             point(s)) and it has no dots; give at least one stroke with two distinct points, \
+             or a dot",
+            file.display(),
+            path.strokes.len(),
+            path.strokes.iter().map(Vec::len).sum::<usize>()
+        );
+    }
+    Ok(path)
 }
 
 pub fn profile(arg: &str) -> Result<Profile> {
@@ -40,9 +56,10 @@ pub fn path_or_program(file: &FsPath, machine: Option<&Profile>) -> Result<Path>
             file.display()
         );
     };
-    Ok(program(file, profile)?
+    let path = program(file, profile)?
         .path
-        .map_points(|p| profile.to_product(p)))
+        .map_points(|p| profile.to_product(p));
+    lays_something(file, path)
 }
 
 /// Reads a program under `profile`: canonical moves and what they lay, in

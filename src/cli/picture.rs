@@ -18,6 +18,7 @@ pub fn metrics(eval: &Evaluation) -> report::Metrics {
         taboo: m.taboo,
         converged: m.converged,
         amount_mm3: m.amount_mm3,
+        lost_mm3: m.lost_mm3,
         objective: eval.objective,
         terms: t
             .entries()

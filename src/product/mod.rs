@@ -134,7 +134,8 @@ impl Weighting {
             Weighting::None => 0.0,
             Weighting::Con | Weighting::Lin => x,
             Weighting::Squ => x * x,
-            Weighting::Log => -(1.0 - x.min(1.0 - 1e-6)).ln(),
+            // 0.0 − …: −ln 1 is −0.0, which would print as "-0".
+            Weighting::Log => 0.0 - (1.0 - x.min(1.0 - 1e-6)).ln(),
         }
     }
 }

@@ -26,6 +26,8 @@ pub struct Metrics {
     pub taboo: f64,
     pub converged: bool,
     pub amount_mm3: f64,
+    /// Material that left the grid (overflow since model version 2).
+    pub lost_mm3: f64,
     pub objective: f64,
     /// The objective's unweighted terms, `(name, value)`, e.g. `comp_over`.
     pub terms: Vec<(String, f64)>,
@@ -37,10 +39,11 @@ impl Metrics {
         vec![
             ("coverage".into(), percent(self.coverage)),
             ("overflow ratio".into(), overflow(self.overflow_ratio)),
+            ("lost off the grid".into(), mm3(self.lost_mm3)),
             ("void".into(), percent(self.void)),
             ("taboo".into(), percent(self.taboo)),
             ("converged".into(), yes_no(self.converged).into()),
-            ("amount".into(), format!("{} mm³", num(self.amount_mm3, 2))),
+            ("amount".into(), mm3(self.amount_mm3)),
             ("objective".into(), sig(self.objective)),
         ]
     }
@@ -74,6 +77,12 @@ impl Metrics {
             String::new(),
         ]);
         t.push([
+            "lost off the grid".to_string(),
+            mm3(self.lost_mm3),
+            "counted as overflow".to_string(),
+            String::new(),
+        ]);
+        t.push([
             "converged".to_string(),
             yes_no(self.converged).into(),
             String::new(),
@@ -81,7 +90,7 @@ impl Metrics {
         ]);
         t.push([
             "amount".to_string(),
-            format!("{} mm³", num(self.amount_mm3, 2)),
+            mm3(self.amount_mm3),
             String::new(),
             String::new(),
         ]);
@@ -105,6 +114,10 @@ impl Metrics {
 
 fn overflow(ratio: Option<f64>) -> String {
     ratio.map_or_else(|| "none inside".into(), |r| format!("{r:.3}"))
+}
+
+fn mm3(x: f64) -> String {
+    format!("{} mm³", num(x, 2))
 }
 
 fn yes_no(b: bool) -> &'static str {
@@ -133,6 +146,8 @@ pub struct RunEntry<'a> {
 #[derive(Debug, Clone)]
 pub struct ReportPage<'a> {
     pub product: &'a str,
+    /// The `spec/model.md` version the numbers were computed with.
+    pub model_version: u32,
     /// `(name, value)` lines: machine, runs, evaluations, seed, K range,
     /// model and program version, …
     pub summary: Vec<(String, String)>,
@@ -228,14 +243,20 @@ pub fn report_html(page: &ReportPage) -> Result<String, SceneError> {
             .collect();
         out.push_str("<section>\n<h2>Convergence</h2>\n<div class=\"figure\">\n");
         out.push_str(&convergence_chart_svg(&histories));
-        out.push_str("\n</div>\n</section>\n</div>\n<h2>Runs, best first</h2>\n");
+        out.push_str(
+            "\n</div>\n</section>\n</div>\n<h2>Runs, best first: converged runs first</h2>\n<p>Converged \
+             runs come first, each group by objective: a path that is not converged \
+             (coverage &lt; 80 %, taboo &gt; 1 % or voids &gt; 5 %) is not usable, whatever \
+             its objective.</p>\n",
+        );
         out.push_str(&runs_html(&page.runs)?);
     } else {
         out.push_str("</div>\n");
     }
     out.push_str(&format!(
-        "<footer>Written by timplan {}. Model: spec/model.md, version 1.</footer>\n</body>\n</html>\n",
-        env!("CARGO_PKG_VERSION")
+        "<footer>Written by timplan {}. Model: spec/model.md, version {}.</footer>\n</body>\n</html>\n",
+        env!("CARGO_PKG_VERSION"),
+        page.model_version
     ));
     Ok(out)
 }

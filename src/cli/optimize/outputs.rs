@@ -2,13 +2,13 @@
 //! pictures and report (`report`), the `--json` summary and the text one.
 
 use super::{OUTPUT_FILES, Optimized};
-use crate::cli::evaluate::evaluation_json;
+use crate::cli::evaluate::{evaluation_json, fixed};
 use anyhow::Result;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::Path as FsPath;
 use timplan::fsio::write_atomic;
-use timplan::model::Evaluation;
+use timplan::model::{Evaluation, MODEL_VERSION};
 use timplan::optimize::cmaes::Restarts;
 use timplan::optimize::runs::{RunResult, Runs, RunsConfig, Strategy};
 use timplan::path::Path;
@@ -165,6 +165,7 @@ pub fn best_json(run: &RunInfo, optimized: &Optimized) -> Value {
         return value;
     };
     map.insert("product".into(), json!(run.product.name));
+    map.insert("model_version".into(), json!(MODEL_VERSION));
     map.insert("converged".into(), json!(evaluation.metrics.converged));
     map.insert("metrics".into(), evaluation_json(evaluation));
     match optimized {
@@ -235,6 +236,7 @@ pub fn summary_json(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> V
     let (path, evaluation) = best_path(optimized);
     let mut summary = json!({
         "product": run.product.name,
+        "model_version": MODEL_VERSION,
         "product_file": run.product_file.display().to_string(),
         "out": out_dir.display().to_string(),
         "converged": evaluation.metrics.converged,
@@ -281,11 +283,11 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
     let c = run.config;
     let (_, evaluation) = best_path(optimized);
     let m = &evaluation.metrics;
-    let pct = |x: f64| format!("{:.2} %", 100.0 * x);
+    let pct = |x: f64| format!("{} %", fixed(100.0 * x, 2));
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{}: {} runs × {} evaluations, segments {}, seed {}, {}, restarts {}: {:.2} s ({:.0} evaluations/s)",
+        "{} (model version {MODEL_VERSION}): {} runs × {} evaluations, segments {}, seed {}, {}, restarts {}: {:.2} s ({:.0} evaluations/s)",
         run.product.name,
         c.runs,
         c.evaluations,
@@ -302,28 +304,30 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
         let label = area.map_or_else(String::new, |a| format!("split[{a}]: "));
         let _ = writeln!(
             out,
-            "  {label}best run {} (K = {}), objective {:.6}; median of the runs' bests {:.6}; {converged}/{} runs converged",
+            "  {label}best run {} (K = {}), objective {}; median of the runs' bests {}; {converged}/{} runs converged",
             best.run,
             best.segments,
-            best.best_objective(),
-            runs.median_best_objective(),
+            fixed(best.best_objective(), 6),
+            fixed(runs.median_best_objective(), 6),
             runs.runs.len()
         );
     }
     if matches!(optimized, Optimized::Split(_)) {
         let _ = writeln!(
             out,
-            "  joined path on the whole product: objective {:.6}",
-            evaluation.objective
+            "  joined path on the whole product: objective {}",
+            fixed(evaluation.objective, 6)
         );
     }
     let overflow = m
         .overflow_ratio
-        .map_or_else(|| "n/a".into(), |r| format!("{r:.4}"));
+        .map_or_else(|| "n/a".into(), |r| fixed(r, 4));
     let _ = writeln!(
         out,
-        "  coverage {}, overflow ratio {overflow}, voids {}, taboo {}",
+        "  coverage {}, overflow ratio {overflow} (lost off the grid {} mm³ of {} mm³), voids {}, taboo {}",
         pct(m.coverage),
+        fixed(m.lost_mm3, 1),
+        fixed(m.amount_mm3, 1),
         pct(m.void),
         pct(m.taboo)
     );

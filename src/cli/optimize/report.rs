@@ -4,6 +4,7 @@
 
 use super::Optimized;
 use super::outputs::{RunInfo, best_path, restarts_name, strategy_text};
+use crate::cli::picture::metrics;
 use anyhow::Result;
 use timplan::model::{Evaluation, Model, ModelOptions, Workspace};
 use timplan::optimize::runs::{RunResult, Runs};
@@ -60,31 +61,6 @@ impl<'a> Picture<'a> {
             initial_voids: None,
             legend: metrics(&self.evaluation).legend(),
         }
-    }
-}
-
-fn metrics(e: &Evaluation) -> report::Metrics {
-    let m = &e.metrics;
-    let t = &e.terms;
-    report::Metrics {
-        coverage: m.coverage,
-        overflow_ratio: m.overflow_ratio,
-        void: m.void,
-        taboo: m.taboo,
-        converged: m.converged,
-        amount_mm3: m.amount_mm3,
-        objective: e.objective,
-        terms: [
-            ("comp_cool", t.comp_cool),
-            ("comp_over", t.comp_over),
-            ("comp_tab", t.comp_tab),
-            ("init_over", t.init_over),
-            ("void_area_init", t.void_area_init),
-            ("void_area_med", t.void_area_med),
-        ]
-        .iter()
-        .map(|(k, v)| (k.to_string(), *v))
-        .collect(),
     }
 }
 
@@ -167,6 +143,7 @@ pub fn render(run: &RunInfo, optimized: &Optimized) -> Result<(String, String)> 
         .collect();
     let page = ReportPage {
         product: title,
+        model_version: timplan::model::MODEL_VERSION,
         summary: summary(run, optimized),
         best: best.scene(title),
         best_metrics: metrics(&best.evaluation),
@@ -196,6 +173,13 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
             ),
         ),
         ("seed".to_string(), c.seed.to_string()),
+        (
+            "model".to_string(),
+            format!(
+                "spec/model.md version {} (paste that leaves the grid counts as overflow)",
+                timplan::model::MODEL_VERSION
+            ),
+        ),
         (
             "CMA-ES".to_string(),
             format!(

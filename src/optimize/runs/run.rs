@@ -82,10 +82,14 @@ impl Evaluator<'_> {
             };
             let value = evaluation.objective;
             // Strictly lower, in evaluation order: the CMA-ES driver's rule.
-            if self
-                .best
-                .as_ref()
-                .is_none_or(|b| value < b.evaluation.objective)
+            // A path that lays nothing keeps the objective the model gives
+            // it (all of the amount lost: cover_over = 1), but it is never
+            // a best path.
+            if !path.lays_nothing()
+                && self
+                    .best
+                    .as_ref()
+                    .is_none_or(|b| value < b.evaluation.objective)
             {
                 self.best = Some(BestPath {
                     x,

@@ -13,12 +13,25 @@ use std::path::Path;
 /// The `study.json` format this code writes and reads.
 pub const HEADER_FORMAT: &str = "timplan study 1";
 
+/// Why runs scored by another model version cannot join this study.
+const MODEL_VERSION_CHANGE: &str = "the objective changed (since version 2, paste that \
+     leaves the grid counts as overflow), so its runs' objectives cannot be compared with \
+     these";
+
+fn model_version_1() -> u32 {
+    1
+}
+
 /// The study a folder belongs to.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StudyIdentity {
     /// Different versions may score differently: their runs do not mix.
     pub timplan_version: String,
+    /// The `spec/model.md` version the runs were scored with. Folders
+    /// written before the field existed were scored with version 1.
+    #[serde(default = "model_version_1")]
+    pub model_version: u32,
     pub product_name: String,
     /// FNV-1a 64 of the product file's bytes.
     pub product_hash: String,
@@ -41,6 +54,7 @@ impl StudyIdentity {
     ) -> StudyIdentity {
         StudyIdentity {
             timplan_version: env!("CARGO_PKG_VERSION").to_string(),
+            model_version: crate::model::MODEL_VERSION,
             product_name: product_name.to_string(),
             product_hash: fnv1a64_hex(product_bytes),
             grid_hash: fnv1a64_hex(grid_bytes),
@@ -54,6 +68,12 @@ impl StudyIdentity {
     /// `name: recorded X, given Y` for every field that differs.
     pub fn differences(&self, other: &StudyIdentity) -> Vec<String> {
         let mut out = Vec::new();
+        if self.model_version != other.model_version {
+            out.push(format!(
+                "model version {} vs {}: {}",
+                self.model_version, other.model_version, MODEL_VERSION_CHANGE
+            ));
+        }
         let mut cmp = |name: &str, a: String, b: String| {
             if a != b {
                 out.push(format!("{name} {a} vs {b}"));
