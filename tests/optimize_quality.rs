@@ -1,7 +1,7 @@
 //! The issue's quality figure against the paper's own stack: on the
 //! serpentine fixture's product, Optuna's CmaEsSampler (8 runs × 1 000
 //! evaluations, `K = 5 + (i mod 6)`) reaches a median of the runs' best
-//! objectives of 0.0665 (`../shared/fixtures/README.md`, "Optimizer
+//! objectives of 0.0667 on model version 2 (`../shared/fixtures/README.md`, "Optimizer
 //! anchor"); ours, with the same budget and the default settings, must be
 //! at least as low.
 //!
@@ -14,7 +14,7 @@ use timplan::model::{Model, ModelOptions};
 use timplan::optimize::runs::{Problem, Progress, RunsConfig, optimize};
 use timplan::product::Product;
 
-const OPTUNA_MEDIAN: f64 = 0.0665;
+const OPTUNA_MEDIAN: f64 = 0.0667;
 
 #[test]
 #[ignore = "8 000 evaluations: run with --ignored, in release"]
