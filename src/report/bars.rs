@@ -97,7 +97,8 @@ pub fn bar_chart_svg(chart: &BarChart) -> String {
     }
     let plot_top = ly + 16.0;
     let plot_bottom = plot_top + PLOT_H_PX;
-    let width = left + plot_w.max(420.0) + 16.0;
+    // As wide as the plot, or as the title where that is wider.
+    let width = (left + plot_w.max(420.0)).max(left + text_width_px(&chart.title, 14.0)) + 16.0;
     let height = plot_bottom + label_h + 12.0;
 
     let values = chart

@@ -140,7 +140,20 @@ pub fn render_svg(scene: &Scene) -> Result<String, SceneError> {
         x += PANEL_LEFT_PX + plot_w + PANEL_RIGHT_PX + panel.extra_right_px();
     }
     row_widths.push(x);
-    let width = row_widths.iter().copied().fold(0.0, f64::max) + PAD_PX;
+    // The page is as wide as its widest line: the panels, the title, the
+    // grid line, the colour key, or one metric of the legend.
+    let subtitle = grid_line(scene);
+    let width = row_widths
+        .iter()
+        .copied()
+        .chain([
+            text_width_px(scene.title, 18.0) + PAD_PX,
+            text_width_px(&subtitle, TEXT_FONT_PX) + PAD_PX,
+            legend_keys_width(scene),
+            legend_cell_width(scene),
+        ])
+        .fold(0.0, f64::max)
+        + PAD_PX;
     let rows = row + 1;
     let legend_top = PAD_PX + HEADER_PX + rows as f64 * row_h + 6.0;
     let (legend, legend_h) = legend(scene, legend_top, width);
@@ -149,14 +162,7 @@ pub fn render_svg(scene: &Scene) -> Result<String, SceneError> {
     let header = Group::new()
         .add(label(PAD_PX, PAD_PX + 18.0, scene.title, 18.0, "start").set("font-weight", "bold"))
         .add(
-            label(
-                PAD_PX,
-                PAD_PX + 36.0,
-                &grid_line(scene),
-                TEXT_FONT_PX,
-                "start",
-            )
-            .set("fill", MUTED.hex()),
+            label(PAD_PX, PAD_PX + 36.0, &subtitle, TEXT_FONT_PX, "start").set("fill", MUTED.hex()),
         );
     let doc = page(width, height).add(header).add(body).add(legend);
     Ok(doc.to_string())
@@ -272,9 +278,8 @@ fn scale_bar(frame: &Frame, max_v0: f64) -> Group {
     .add(labels)
 }
 
-/// The colour key and the metrics, laid out from `top` across `width` px;
-/// returns the group and its height.
-fn legend(scene: &Scene, top: f64, width: f64) -> (Group, f64) {
+/// The colour key's entries: what the pictures' colours mean.
+fn legend_keys(scene: &Scene) -> Vec<(Rgb, &'static str)> {
     let mut keys: Vec<(Rgb, &str)> = vec![
         (COOLING, "cooling surface"),
         (Rgb::WHITE, "non-cooling area"),
@@ -300,10 +305,39 @@ fn legend(scene: &Scene, top: f64, width: f64) -> (Group, f64) {
         ));
         keys.push((VOID, "void (trapped air)"));
     }
+    keys
+}
+
+/// Width of one colour key entry: swatch, name and the space after it.
+fn key_width(name: &str) -> f64 {
+    17.0 + text_width_px(name, TEXT_FONT_PX) + 18.0
+}
+
+/// The colour key's row, from the page's left edge.
+fn legend_keys_width(scene: &Scene) -> f64 {
+    PAD_PX
+        + legend_keys(scene)
+            .iter()
+            .map(|(_, name)| key_width(name))
+            .sum::<f64>()
+}
+
+/// Width of one metric of the legend (every metric gets the widest's).
+fn legend_cell_width(scene: &Scene) -> f64 {
+    scene
+        .legend
+        .iter()
+        .map(|(k, v)| text_width_px(&format!("{k}: {v}"), TEXT_FONT_PX) + 28.0)
+        .fold(120.0, f64::max)
+}
+
+/// The colour key and the metrics, laid out from `top` across `width` px;
+/// returns the group and its height.
+fn legend(scene: &Scene, top: f64, width: f64) -> (Group, f64) {
     let mut g = Group::new().set("class", "legend");
     let mut x = PAD_PX;
     let y = top + 12.0;
-    for (colour, name) in keys {
+    for (colour, name) in legend_keys(scene) {
         g = g
             .add(
                 Rectangle::new()
@@ -315,17 +349,13 @@ fn legend(scene: &Scene, top: f64, width: f64) -> (Group, f64) {
                     .set("stroke", FRAME.hex()),
             )
             .add(label(x + 17.0, y, name, TEXT_FONT_PX, "start"));
-        x += 17.0 + text_width_px(name, TEXT_FONT_PX) + 18.0;
+        x += key_width(name);
     }
     let mut height = 20.0;
     if scene.legend.is_empty() {
         return (g, height);
     }
-    let cell_w = scene
-        .legend
-        .iter()
-        .map(|(k, v)| text_width_px(&format!("{k}: {v}"), TEXT_FONT_PX) + 28.0)
-        .fold(120.0, f64::max);
+    let cell_w = legend_cell_width(scene);
     let cols = (((width - 2.0 * PAD_PX) / cell_w).floor() as usize).max(1);
     let line_h = 18.0;
     let metrics_top = top + height + 10.0;
