@@ -199,3 +199,30 @@ fn each_journalled_path_re_evaluates_to_its_recorded_metrics() {
         assert_eq!(m.overflow_ratio, v["overflow_ratio"].as_f64());
     }
 }
+
+/// Like every command, study-merge replaces an earlier result only with
+/// --force; refused, it leaves the folder as it was.
+#[test]
+fn merging_into_a_folder_that_holds_results_needs_force() {
+    let s = Setup::new();
+    ok(s.study("shard1", &["--shard", "1/2", "--quiet"]));
+    ok(s.study("shard2", &["--shard", "2/2", "--quiet"]));
+    ok(s.merge(&["shard1", "shard2"], "merged"));
+    let before = outputs(&s, "merged");
+    std::fs::write(s.path("merged/notes.txt"), "mine").unwrap();
+    let err = refused(s.merge(&["shard1", "shard2"], "merged"));
+    assert!(err.contains("merged") && err.contains("--force"), "{err}");
+    assert_eq!(outputs(&s, "merged"), before);
+    assert_eq!(s.read("merged/notes.txt"), b"mine");
+    let forced = std::process::Command::new(env!("CARGO_BIN_EXE_timplan"))
+        .arg("study-merge")
+        .arg(s.path("shard1"))
+        .arg(s.path("shard2"))
+        .arg("-o")
+        .arg(s.path("merged"))
+        .arg("--force")
+        .output()
+        .unwrap();
+    ok(forced);
+    assert_eq!(outputs(&s, "merged"), before);
+}

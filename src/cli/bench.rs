@@ -9,18 +9,25 @@ use timplan::model::{Model, ModelOptions};
 
 #[derive(clap::Args)]
 pub struct Args {
+    /// The product file (product.toml).
     product: PathBuf,
+    /// The path to evaluate (path.json), or a program with --machine.
     path: PathBuf,
+    /// Machine profile to read a program with (a file, or a name in machines/).
+    #[arg(long)]
+    machine: Option<String>,
     /// Number of evaluations.
     #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
     evals: u64,
+    /// Print one JSON object (µs per evaluation, wall and CPU) instead of text.
     #[arg(long)]
     json: bool,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
     let product = inputs::product(&args.product)?;
-    let path = inputs::path(&args.path)?;
+    let profile = args.machine.as_deref().map(inputs::profile).transpose()?;
+    let path = inputs::path_or_program(&args.path, profile.as_ref())?;
     let model = Model::new(&product, ModelOptions::default());
     let mut ws = model.workspace();
     let first = model.evaluate(&path, &mut ws)?; // warm-up, and the value every run must repeat

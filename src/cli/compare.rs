@@ -45,7 +45,7 @@ pub struct Args {
     #[arg(long)]
     markdown: bool,
     /// Also draw both paths side by side with their coverage curves (SVG).
-    #[arg(short = 'o', long = "output")]
+    #[arg(short = 'o', long = "output", visible_alias = "out")]
     output: Option<PathBuf>,
     /// Replace an existing output file.
     #[arg(long)]
@@ -167,8 +167,14 @@ fn target_text(c: &Comparison) -> String {
     match c.target {
         Target::Given => "given (--coverage)".into(),
         Target::Knee { index, efficiency } => format!(
-            "knee of the expert's coverage curve at {:.2}·A0 (η = {efficiency:.3} < 0.25)",
-            c.expert.curve[index].amount_mm3 / c.nominal_amount_mm3
+            "where the expert's coverage stops rising, at {:.2}·A0: beyond it less than a \
+             quarter of the added paste covers new cooling area (there, {})",
+            c.expert.curve[index].amount_mm3 / c.nominal_amount_mm3,
+            if efficiency <= 0.0 {
+                "none does".to_string()
+            } else {
+                format!("{:.0} %", 100.0 * efficiency)
+            }
         ),
     }
 }

@@ -24,7 +24,7 @@ pub struct ExportArgs {
     #[arg(long)]
     machine: String,
     /// The program file (default: beside the path, with the template's extension).
-    #[arg(short = 'o', long = "output")]
+    #[arg(short = 'o', long = "output", visible_alias = "out")]
     output: Option<PathBuf>,
     /// Replace an existing program file.
     #[arg(long)]
@@ -32,6 +32,7 @@ pub struct ExportArgs {
     /// Replace corners the machine would take too slowly by tangent arcs.
     #[arg(long)]
     round_corners: bool,
+    /// Print one JSON object (the checks, the model's metrics, the program written) instead of text.
     #[arg(long)]
     json: bool,
 }
@@ -48,6 +49,7 @@ pub struct CheckArgs {
     /// Judge the path with rounded corners, as `export --round-corners` would.
     #[arg(long)]
     round_corners: bool,
+    /// Print one JSON object (the checks and the model's metrics) instead of text.
     #[arg(long)]
     json: bool,
 }

@@ -15,7 +15,7 @@ pub struct Args {
     #[arg(long)]
     machine: String,
     /// Write the path here (default: print it).
-    #[arg(short = 'o', long = "output")]
+    #[arg(short = 'o', long = "output", visible_alias = "out")]
     output: Option<PathBuf>,
     /// Replace an existing output file.
     #[arg(long)]

@@ -49,6 +49,23 @@ enum Command {
     StudyMerge(study::MergeArgs),
 }
 
+/// The progress bar of a long command, on stderr: hidden with `--quiet`
+/// and when stderr is not a terminal (a log file, a Slurm job).
+pub fn progress_bar(total: u64, unit: &str, quiet: bool) -> indicatif::ProgressBar {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    let template = format!("{{wide_bar:.cyan/blue}} {{pos}}/{{len}} {unit}  {{msg}}  ETA {{eta}}");
+    let style = ProgressStyle::with_template(&template)
+        .map(|s| s.progress_chars("=> "))
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
+}
+
 /// What a subcommand returns: success, or "ran fine but the result says no".
 pub enum Outcome {
     Ok,

@@ -6,8 +6,6 @@
 
 use super::{Outcome, inputs};
 use anyhow::{Result, bail};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
 use std::path::{Path as FsPath, PathBuf};
 use std::time::{Duration, Instant};
 use timplan::model::{Model, ModelOptions};
@@ -51,7 +49,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = StrategyArg::CoarseToFine)]
     strategy: StrategyArg,
     /// Output folder (default: `<product stem>.timplan` beside the product).
-    #[arg(long)]
+    #[arg(short = 'o', long, visible_alias = "output")]
     out: Option<PathBuf>,
     /// Replace the result files of an earlier run in the output folder.
     #[arg(long)]
@@ -59,7 +57,7 @@ pub struct Args {
     /// Print a JSON summary on stdout instead of text.
     #[arg(long)]
     json: bool,
-    /// No progress bar.
+    /// No progress bar (it is also off when stderr is not a terminal).
     #[arg(long)]
     quiet: bool,
     /// Also write the best path's program for this machine (a profile file,
@@ -123,7 +121,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let areas = product.splits.len().max(1);
     let total = config.runs * config.evaluations * areas;
     let progress = Progress::default();
-    let bar = progress_bar(total as u64, args.quiet);
+    let bar = super::progress_bar(total as u64, "evaluations", args.quiet);
 
     let started = Instant::now();
     let optimized = std::thread::scope(|scope| {
@@ -239,18 +237,4 @@ fn check_outputs(out_dir: &FsPath, product_file: &FsPath, force: bool) -> Result
         }
     }
     Ok(())
-}
-
-fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
-    if quiet || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    let style = ProgressStyle::with_template(
-        "{wide_bar:.cyan/blue} {pos}/{len} evaluations  {msg}  ETA {eta}",
-    )
-    .map(|s| s.progress_chars("=> "))
-    .unwrap_or_else(|_| ProgressStyle::default_bar());
-    bar.set_style(style);
-    bar
 }

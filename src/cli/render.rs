@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(long)]
     machine: Option<String>,
     /// The SVG file to write.
-    #[arg(short = 'o', long = "output")]
+    #[arg(short = 'o', long = "output", visible_alias = "out")]
     output: PathBuf,
     /// Replace an existing output file.
     #[arg(long)]

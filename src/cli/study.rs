@@ -4,8 +4,7 @@
 
 use super::{Outcome, inputs};
 use anyhow::{Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
-use std::io::IsTerminal;
+use indicatif::ProgressBar;
 use std::path::{Path, PathBuf};
 use timplan::optimize::study::{
     ConfigSummary, RunRecord, Shard, StudyGrid, StudyInputs, StudyProgress, merge_shards, run_study,
@@ -29,7 +28,7 @@ pub struct Args {
     #[arg(long, default_value = "1/1")]
     shard: Shard,
     /// The study folder; an existing one of the same study is resumed.
-    #[arg(long, default_value = "study")]
+    #[arg(short = 'o', long, visible_alias = "output", default_value = "study")]
     out: PathBuf,
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=4096))]
@@ -37,6 +36,9 @@ pub struct Args {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// No progress bar (it is also off when stderr is not a terminal).
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(clap::Args)]
@@ -44,9 +46,13 @@ pub struct MergeArgs {
     /// The shards' study folders.
     #[arg(required = true)]
     shards: Vec<PathBuf>,
-    /// The merged study folder.
-    #[arg(long)]
+    /// The merged study folder; an existing one is replaced only with --force.
+    #[arg(short = 'o', long, visible_alias = "output")]
     out: PathBuf,
+    /// Replace an existing merged study folder.
+    #[arg(long)]
+    force: bool,
+    /// Print one JSON object (the folder and each configuration's figures) instead of a table.
     #[arg(long)]
     json: bool,
 }
@@ -71,7 +77,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         shard: args.shard,
         threads: args.threads.map(|t| t as usize),
     };
-    let bar = Bar::new();
+    let bar = Bar::new(args.quiet || args.json);
     let outcome = run_study(&study, &args.out, &bar)?;
     bar.0.finish_and_clear();
     if args.json {
@@ -108,6 +114,16 @@ pub fn run(args: Args) -> Result<Outcome> {
 }
 
 pub fn run_merge(args: MergeArgs) -> Result<Outcome> {
+    // Like every command, the merge replaces earlier results only with --force.
+    if !args.force
+        && let Some(found) = earlier_results(&args.out)?
+    {
+        anyhow::bail!(
+            "{}: the folder exists and holds {found}; merge into a new --out folder, or add \
+             --force to replace it",
+            args.out.display()
+        );
+    }
     let summaries = merge_shards(&args.shards, &args.out)?;
     if args.json {
         let json = serde_json::json!({ "out": args.out, "configs": summaries });
@@ -117,6 +133,28 @@ pub fn run_merge(args: MergeArgs) -> Result<Outcome> {
         print_summaries(&args.out, &summaries);
     }
     Ok(Outcome::Ok)
+}
+
+/// What an existing output folder holds, if anything (`None`: it does not
+/// exist, or is empty).
+fn earlier_results(out: &Path) -> Result<Option<String>> {
+    if !out.exists() {
+        return Ok(None);
+    }
+    if !out.is_dir() {
+        return Ok(Some("no folder but a file".into()));
+    }
+    let mut names: Vec<String> = std::fs::read_dir(out)
+        .with_context(|| format!("reading {}", out.display()))?
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    Ok(match names.len() {
+        0 => None,
+        n if n <= 4 => Some(names.join(", ")),
+        n => Some(format!("{}, … ({n} entries)", names[..4].join(", "))),
+    })
 }
 
 fn print_summaries(out: &Path, summaries: &[ConfigSummary]) {
@@ -143,17 +181,8 @@ fn print_summaries(out: &Path, summaries: &[ConfigSummary]) {
 struct Bar(ProgressBar);
 
 impl Bar {
-    fn new() -> Bar {
-        let bar = if std::io::stderr().is_terminal() {
-            ProgressBar::new(0)
-        } else {
-            ProgressBar::hidden()
-        };
-        bar.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} (eta {eta})")
-                .expect("a fixed template parses"),
-        );
-        Bar(bar)
+    fn new(quiet: bool) -> Bar {
+        Bar(super::progress_bar(0, "runs", quiet))
     }
 }
 

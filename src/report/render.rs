@@ -114,6 +114,12 @@ fn px_per_mm(scene: &Scene, side_px: f64) -> f64 {
 /// after `PANELS_PER_ROW`), the colour key and `scene.legend` below. The same
 /// scene always gives the same bytes.
 pub fn render_svg(scene: &Scene) -> Result<String, SceneError> {
+    render_svg_in_rows(scene, PANELS_PER_ROW)
+}
+
+/// [`render_svg`] with `per_row` panels a row (at least one).
+pub fn render_svg_in_rows(scene: &Scene, per_row: usize) -> Result<String, SceneError> {
+    let per_row = per_row.max(1);
     scene.check()?;
     let s = px_per_mm(scene, PLOT_SIDE_PX);
     let view_mm = scene.view_mm();
@@ -125,7 +131,7 @@ pub fn render_svg(scene: &Scene) -> Result<String, SceneError> {
     let mut row_widths = Vec::new();
     let (mut x, mut row) = (PAD_PX, 0usize);
     for (k, panel) in panels.iter().enumerate() {
-        if k > 0 && k % PANELS_PER_ROW == 0 {
+        if k > 0 && k % per_row == 0 {
             row_widths.push(x);
             x = PAD_PX;
             row += 1;

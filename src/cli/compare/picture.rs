@@ -1,5 +1,5 @@
 //! The comparison picture: the expert's and the optimized path's scenes
-//! side by side, each evaluated at the amount that reaches the target
+//! side by side (two panels a row each), each evaluated at the amount that reaches the target
 //! coverage (at its own amount when it cannot), and both coverage curves
 //! below them with the target and the amounts that reach it.
 
@@ -9,13 +9,20 @@ use svg::node::element::{Circle, Group, Line, Polyline, Rectangle, Text};
 use timplan::model::Model;
 use timplan::optimize::compare::{CURVE_END, CURVE_START, Comparison, Side};
 use timplan::product::Product;
-use timplan::report::render_svg;
+use timplan::report::render_svg_in_rows;
 use timplan::report::style::{FONT, FRAME, GRID_LINE, INK, MUTED, PALETTE, num};
 
 const GAP_PX: f64 = 16.0;
 const CHART_LEFT_PX: f64 = 70.0;
 const CHART_TOP_PX: f64 = 40.0;
+/// The narrowest the chart's plot gets, px.
 const CHART_W_PX: f64 = 560.0;
+/// Room right of the chart's plot for its legend, px.
+const CHART_LEGEND_PX: f64 = 420.0;
+/// Panels per row of each path's picture: two rows of two, so that the two
+/// pictures side by side are four panels wide and the chart below them
+/// reads at full width.
+const PANELS_PER_ROW: usize = 2;
 const CHART_H_PX: f64 = 240.0;
 const CHART_BOTTOM_PX: f64 = 56.0;
 const FONT_PX: f64 = 11.0;
@@ -35,7 +42,9 @@ pub fn comparison_svg(
         scenes.push(side_svg(product, model, side, input, name)?);
     }
     let sizes: Vec<[f64; 2]> = scenes.iter().map(|s| svg_size(s)).collect();
-    let width = (sizes[0][0] + GAP_PX + sizes[1][0]).max(CHART_LEFT_PX + CHART_W_PX + 420.0);
+    let width =
+        (sizes[0][0] + GAP_PX + sizes[1][0]).max(CHART_LEFT_PX + CHART_W_PX + CHART_LEGEND_PX);
+    let chart_w = width - CHART_LEFT_PX - CHART_LEGEND_PX;
     let scenes_h = sizes[0][1].max(sizes[1][1]);
     let chart_h = CHART_TOP_PX + CHART_H_PX + CHART_BOTTOM_PX;
     let height = scenes_h + chart_h;
@@ -49,7 +58,7 @@ pub fn comparison_svg(
     );
     out += &placed(&scenes[0], 0.0, 0.0);
     out += &placed(&scenes[1], sizes[0][0] + GAP_PX, 0.0);
-    out += &curves_chart(c)
+    out += &curves_chart(c, chart_w)
         .set("transform", format!("translate(0 {})", num(scenes_h, 1)))
         .to_string();
     out += "\n</svg>\n";
@@ -77,7 +86,7 @@ fn side_svg(
     let title = format!("{name}: {file}, {when}");
     let mut scene = crate::cli::picture::scene(product, model, Some((&input.path, &ws, &eval)));
     scene.title = &title;
-    Ok(render_svg(&scene)?)
+    Ok(render_svg_in_rows(&scene, PANELS_PER_ROW)?)
 }
 
 /// The `width` and `height` attributes of an SVG's root element.
@@ -103,7 +112,7 @@ fn placed(svg: &str, x: f64, y: f64) -> String {
 }
 
 /// Coverage against amount (in `A0`) for both paths.
-fn curves_chart(c: &Comparison) -> Group {
+fn curves_chart(c: &Comparison, chart_w: f64) -> Group {
     let a0 = c.nominal_amount_mm3;
     let lowest = c
         .expert
@@ -114,7 +123,7 @@ fn curves_chart(c: &Comparison) -> Group {
         .fold(c.coverage, f64::min);
     let y_lo = ((lowest * 10.0).floor() / 10.0).clamp(0.0, 0.9);
     let x =
-        |share: f64| CHART_LEFT_PX + (share - CURVE_START) / (CURVE_END - CURVE_START) * CHART_W_PX;
+        |share: f64| CHART_LEFT_PX + (share - CURVE_START) / (CURVE_END - CURVE_START) * chart_w;
     let y = |cov: f64| CHART_TOP_PX + (1.0 - (cov - y_lo) / (1.0 - y_lo)) * CHART_H_PX;
     let text = |x: f64, y: f64, s: &str, anchor: &str| {
         Text::new(s)
@@ -172,7 +181,7 @@ fn curves_chart(c: &Comparison) -> Group {
             Rectangle::new()
                 .set("x", num(x(CURVE_START), 1))
                 .set("y", num(CHART_TOP_PX, 1))
-                .set("width", num(CHART_W_PX, 1))
+                .set("width", num(chart_w, 1))
                 .set("height", num(CHART_H_PX, 1))
                 .set("fill", "none")
                 .set("stroke", FRAME.hex()),
