@@ -28,9 +28,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8], force: bool) -> Result<(), WriteE
             path: path.to_path_buf(),
         });
     }
-    let io = |source| WriteError::Io {
+    // The error names the final file, never the temporary one (tempfile's
+    // own messages add "at path …/.tmpXXXX"): keep the error's kind only.
+    let io = |source: std::io::Error| WriteError::Io {
         path: path.to_path_buf(),
-        source,
+        source: std::io::Error::from(source.kind()),
     };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -59,6 +61,18 @@ fn set_mode(_file: &std::fs::File, _keep: Option<std::fs::Permissions>) -> std::
     Ok(())
 }
 
+/// Checks that result files can be written into `dir` (creating it), so
+/// that a long computation does not fail only at its end.
+pub fn ensure_writable_dir(dir: &Path) -> Result<(), WriteError> {
+    let io = |source: std::io::Error| WriteError::Io {
+        path: dir.to_path_buf(),
+        source: std::io::Error::from(source.kind()),
+    };
+    std::fs::create_dir_all(dir).map_err(io)?;
+    tempfile::NamedTempFile::new_in(dir).map_err(io)?;
+    Ok(())
+}
+
 /// Refuses to write over any of `inputs` (compared after canonicalisation).
 pub fn ensure_not_input(output: &Path, inputs: &[&Path]) -> Result<(), WriteError> {
     let out = match std::fs::canonicalize(output) {
@@ -81,6 +95,25 @@ pub fn ensure_not_input(output: &Path, inputs: &[&Path]) -> Result<(), WriteErro
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// sysfs is read-only even for root: a folder that exists but takes no
+    /// new file, wherever the tests run as root.
+    const READ_ONLY_DIR: &str = "/sys";
+
+    #[test]
+    fn a_failed_write_names_the_final_file_not_the_temporary_one() {
+        let dir = Path::new(READ_ONLY_DIR);
+        if tempfile::NamedTempFile::new_in(dir).is_ok() {
+            eprintln!("skipped: {READ_ONLY_DIR} is writable here");
+            return;
+        }
+        let target = dir.join("timplan-best.json");
+        let err = write_atomic(&target, b"{}", false).unwrap_err().to_string();
+        assert!(err.starts_with("/sys/timplan-best.json: "), "{err}");
+        assert!(!err.contains(".tmp"), "{err}");
+        let err = ensure_writable_dir(dir).unwrap_err().to_string();
+        assert!(err.starts_with("/sys: ") && !err.contains(".tmp"), "{err}");
+    }
 
     #[test]
     fn writes_replace_only_with_force_and_leave_ordinary_files() {

@@ -211,3 +211,61 @@ fn a_split_product_writes_one_row_per_area_and_run() {
     assert_eq!(lines.len(), 1 + 2 * 3);
     assert!(lines[4].starts_with("1,0,"), "{}", lines[4]);
 }
+
+/// The results carry their model version, and the report lists every term
+/// of the objective and the paste lost off the grid (model version 2).
+#[test]
+fn best_json_and_the_report_carry_the_model_version_and_every_term() {
+    let dir = tempfile::tempdir().unwrap();
+    let product = write_product(dir.path(), "pad.toml", SMALL_PAD);
+    let out = timplan(&small_run(product.to_str().unwrap(), &[]));
+    assert!(out.status.code() != Some(2), "{}", stderr(&out));
+    let result = dir.path().join("pad.timplan");
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(result.join("best.json")).unwrap()).unwrap();
+    assert_eq!(best["model_version"], 2);
+    assert_eq!(best["metrics"]["model_version"], 2);
+    let html = std::fs::read_to_string(result.join("report.html")).unwrap();
+    for term in [
+        "comp_cool",
+        "comp_over",
+        "comp_tab",
+        "init_over",
+        "void_area_init",
+        "void_area_med",
+        "void_bin_init",
+        "void_bin_med",
+    ] {
+        assert!(
+            html.contains(&format!("term {term}")),
+            "term {term} missing"
+        );
+    }
+    assert!(html.contains("lost off the grid"));
+    assert!(html.contains("spec/model.md version 2"));
+}
+
+/// An output folder that cannot be written is refused before the runs, not
+/// after them, and the message names the folder.
+#[test]
+fn an_output_folder_that_cannot_be_written_is_refused_before_the_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let product = write_product(dir.path(), "pad.toml", SMALL_PAD);
+    let blocker = write_product(dir.path(), "a-file", "not a folder");
+    let out_dir = blocker.join("results");
+    let o = out_dir.to_str().unwrap();
+    let p = product.to_str().unwrap();
+    // The early check's message ("cannot be written"), not a failed write
+    // of best.json after 10 000 evaluations.
+    let out = timplan(&[
+        "optimize", p, "--runs", "4", "--evals", "2500", "--quiet", "-o", o,
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains(o) && err.contains("cannot be written"),
+        "{err}"
+    );
+    assert!(!err.contains(&format!("{o}/.tmp")), "{err}");
+    assert!(!out_dir.exists());
+}

@@ -236,5 +236,10 @@ fn check_outputs(out_dir: &FsPath, product_file: &FsPath, force: bool) -> Result
             );
         }
     }
+    timplan::fsio::ensure_writable_dir(out_dir).map_err(|e| {
+        anyhow::anyhow!(
+            "{e}: the results cannot be written there; give --out a folder you can write"
+        )
+    })?;
     Ok(())
 }
