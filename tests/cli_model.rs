@@ -212,3 +212,82 @@ fn evaluate_json_names_the_model_version_and_writes_no_negative_zero() {
     assert!(!table.contains("-0.000"), "{table}");
     assert!(table.contains("lost off the grid"), "{table}");
 }
+
+/// What the spec accepts but an engineer hardly meant is said on stderr,
+/// and the evaluation goes on: a gap given in µm, a bead wider than half
+/// the part, a tolerance band that no path can meet. `optimize` stops
+/// before the runs on the band, unless --force.
+#[test]
+fn implausible_products_are_warned_about_and_an_unmeetable_band_stops_optimize() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, process: &str| {
+        let file = dir.path().join(name);
+        std::fs::write(
+            &file,
+            format!(
+                "name = \"pad\"\n[domain]\nwidth = 30.0\nheight = 20.0\ncell = 1.0\n\
+                 [process]\n{process}\n[[cooling]]\n\
+                 outer = [[1.0, 1.0], [29.0, 1.0], [29.0, 19.0], [1.0, 19.0]]\n"
+            ),
+        )
+        .unwrap();
+        file.display().to_string()
+    };
+    let path = dir.path().join("path.json");
+    std::fs::write(&path, r#"{"strokes": [[[5, 10], [25, 10]]]}"#).unwrap();
+    let path = path.to_str().unwrap();
+    for (name, process, says) in [
+        (
+            "um.toml",
+            "gap = 150.0\nbead_width = 2.0",
+            "the gap is 150 mm",
+        ),
+        (
+            "bead.toml",
+            "gap = 0.5\nbead_width = 12.0",
+            "the bead is 12 mm wide",
+        ),
+        (
+            "band.toml",
+            "gap = 0.15\ngap_min = 0.1\ngap_max = 0.2\nbead_width = 2.0",
+            "the tolerance band 0.1–0.2 mm cannot be met: the amount that fills the cooling \
+             surface at 0.2 mm needs 504.0 mm² more",
+        ),
+    ] {
+        let product = write(name, process);
+        let out = timplan(&["evaluate", &product, path, "--json"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{name}: {err}");
+        assert!(
+            err.contains("warning") && err.contains(says),
+            "{name}: {err}"
+        );
+    }
+    // A 28 × 18 mm pad in a 30 × 20 mm domain: 96 mm² of free overflow area.
+    let band = write(
+        "band.toml",
+        "gap = 0.15\ngap_min = 0.1\ngap_max = 0.2\nbead_width = 2.0",
+    );
+    let out_dir = dir.path().join("result");
+    let o = out_dir.to_str().unwrap();
+    let small = ["--runs", "1", "--evals", "20", "--segments", "2", "--quiet"];
+    let mut args = vec!["optimize", band.as_str(), "-o", o];
+    args.extend(small);
+    let out = timplan(&args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("only 96.0 mm²") && err.contains("--force"),
+        "{err}"
+    );
+    assert!(!out_dir.join("best.json").exists());
+    args.push("--force");
+    let out = timplan(&args);
+    assert_ne!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out_dir.join("best.json").exists());
+}

@@ -540,3 +540,18 @@ fn absurd_sizes_are_refused_rather_than_overflowing() {
         ],
     );
 }
+
+#[test]
+fn a_region_wholly_outside_the_domain_is_said_to_be_wholly_outside() {
+    let text = "name = \"x\"\n[domain]\nwidth = 40.0\nheight = 30.0\n[process]\ngap = 0.5\n\
+                bead_width = 2.0\n[[cooling]]\nouter = [[5.0, 5.0], [20.0, 5.0], [20.0, 20.0], [5.0, 20.0]]\n\
+                [[cooling]]\nouter = [[50.0, 5.0], [76.0, 5.0], [76.0, 25.0], [50.0, 25.0]]\n";
+    let err = Product::from_toml_str(text, "wholly.toml")
+        .expect_err("a region beyond the domain")
+        .to_string();
+    assert!(
+        err.contains("cooling[1] (polygon) lies wholly outside the domain")
+            && err.contains("520.000000 mm² of its 520.000000 mm²"),
+        "{err}"
+    );
+}

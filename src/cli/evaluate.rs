@@ -31,6 +31,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         ..ModelOptions::default()
     };
     let model = Model::new(&product, options);
+    inputs::print_warnings(&args.product, &model);
     let mut ws = model.workspace();
     let eval = model.evaluate(&path, &mut ws)?;
     if args.json {

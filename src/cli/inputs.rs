@@ -8,6 +8,13 @@ use timplan::machine::Profile;
 use timplan::path::Path;
 use timplan::product::Product;
 
+/// Prints the product's warnings (`model::warnings`) on stderr.
+pub fn print_warnings(file: &FsPath, model: &timplan::model::Model) {
+    for warning in model.warnings() {
+        eprintln!("timplan: warning: {}: {warning}", file.display());
+    }
+}
+
 pub fn product(file: &FsPath) -> Result<Product> {
     Ok(Product::load(file)?)
 }

@@ -8,6 +8,7 @@ use super::{Outcome, inputs};
 use anyhow::{Result, bail};
 use std::path::{Path as FsPath, PathBuf};
 use std::time::{Duration, Instant};
+use timplan::model::warnings::Warning;
 use timplan::model::{Model, ModelOptions};
 use timplan::optimize::cmaes::Restarts;
 use timplan::optimize::runs::{
@@ -101,6 +102,19 @@ pub fn run(args: Args) -> Result<Outcome> {
         .unwrap_or_else(|| default_out_dir(&args.product));
     // Refuse before hours of work, not after.
     check_outputs(&out_dir, &args.product, args.force)?;
+    let model = Model::new(&product, ModelOptions::default());
+    let band = model
+        .warnings()
+        .into_iter()
+        .find(|w| matches!(w, Warning::UnmeetableBand { .. }));
+    if let (Some(band), false) = (&band, args.force) {
+        bail!(
+            "{}: {band}. Widen the band or the free area around the surface, or add --force to \
+             run anyway",
+            args.product.display()
+        );
+    }
+    inputs::print_warnings(&args.product, &model);
 
     let config = RunsConfig {
         runs: args.runs as usize,

@@ -13,6 +13,7 @@ pub mod edt;
 pub mod objective;
 pub mod squeeze;
 pub mod voids;
+pub mod warnings;
 
 /// The version of `spec/model.md` this model implements. It is written into
 /// every output that carries results, so that results of different model

@@ -113,10 +113,15 @@ pub(super) fn check_regions(
     for (region, span) in cooling.iter().chain(taboo) {
         let outside = geometry::area_outside(region, rect);
         if outside > AREA_REL_TOL * region.area_mm2() {
+            let how = if outside >= (1.0 - AREA_REL_TOL) * region.area_mm2() {
+                "wholly"
+            } else {
+                "partly"
+            };
             return Err(src.error(
                 span,
                 format!(
-                    "{} lies partly outside the domain [0, {}] × [0, {}] mm: {outside:.6} mm² \
+                    "{} lies {how} outside the domain [0, {}] × [0, {}] mm: {outside:.6} mm² \
                      of its {:.6} mm²",
                     region.label(),
                     domain.width,
