@@ -291,3 +291,25 @@ fn implausible_products_are_warned_about_and_an_unmeetable_band_stops_optimize()
     );
     assert!(out_dir.join("best.json").exists());
 }
+
+/// A program given where a path.json is expected is named as a program,
+/// with what to do instead (import it, or check it), by every command.
+#[test]
+fn a_program_where_a_path_is_expected_is_named_as_one() {
+    let (product, _) = case("02-serpentine-screw-holes");
+    let program = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/samples/experts/b-power-module/serpentine.ngc"
+    );
+    for args in [
+        vec!["export", &product, program, "--machine", "linuxcnc-gantry"],
+        vec!["bench", &product, program, "--evals", "1"],
+        vec!["evaluate", &product, program],
+    ] {
+        let out = timplan(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(!err.contains("JSON"), "{args:?}: {err}");
+        assert!(err.contains("--machine"), "{args:?}: {err}");
+    }
+}

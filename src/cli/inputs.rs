@@ -19,7 +19,19 @@ pub fn product(file: &FsPath) -> Result<Product> {
     Ok(Product::load(file)?)
 }
 
+/// A path from `path.json`. A program here is said to be one, with what
+/// to do instead, not read as broken JSON.
 pub fn path(file: &FsPath) -> Result<Path> {
+    if is_program(file) {
+        bail!(
+            "{}: this is a program, not a path.json (only files ending in .json are read as \
+             paths); read it back into a path with `timplan import {} --machine M -o path.json`, \
+             or check it as it stands with `timplan check PRODUCT {} --machine M`",
+            file.display(),
+            file.display(),
+            file.display()
+        );
+    }
     lays_something(file, Path::load(file)?)
 }
 
