@@ -260,3 +260,35 @@ fn picture_shows_both_paths_and_the_curves() {
     assert!(svg.contains("Optimized: x.json"));
     assert!(svg.matches("<polyline").count() >= 2);
 }
+
+#[test]
+fn the_table_marks_unusable_paths_adds_the_fixed_targets_and_ends_with_a_verdict() {
+    let bench = Bench::new();
+    let v = bench.json(&["--expert", "serpentine.json", "--optimized", "x.json"]);
+    let fixed = v["fixed_targets"].as_array().unwrap();
+    assert_eq!(fixed.len(), 3);
+    assert_eq!(v["verdict"]["targets"], 4);
+    let wins = v["verdict"]["expert_wins"].as_u64().unwrap()
+        + v["verdict"]["optimized_wins"].as_u64().unwrap();
+    assert!(wins <= 4);
+    for side in ["expert", "optimized"] {
+        let usable = v[side]["usable"].as_bool().unwrap();
+        let m = &v[side]["metrics"];
+        assert_eq!(
+            usable,
+            number(m, "void") <= 0.05 && number(m, "taboo") <= 0.01
+        );
+    }
+    let out = bench.run(&["--expert", "serpentine.json", "--optimized", "x.json"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    for row in [
+        "overflow ratio at 90 %",
+        "overflow ratio at 95 %",
+        "overflow ratio at 98 %",
+    ] {
+        assert!(text.contains(row), "{row} missing:\n{text}");
+    }
+    let verdict = text.lines().last().unwrap();
+    assert!(verdict.starts_with("verdict: "), "{text}");
+    assert!(!text.contains("η"), "the knee is said in words:\n{text}");
+}

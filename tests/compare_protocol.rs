@@ -4,7 +4,8 @@
 
 use timplan::model::{Model, ModelOptions};
 use timplan::optimize::compare::{
-    CompareError, CurvePoint, KNEE_EFFICIENCY, Target, compare, curve_amounts, efficiencies, knee,
+    CompareError, CurvePoint, KNEE_EFFICIENCY, Role, Target, compare, curve_amounts, efficiencies,
+    knee,
 };
 use timplan::path::Path;
 use timplan::product::Product;
@@ -101,6 +102,80 @@ fn knee_is_the_first_point_whose_efficiency_falls_below_a_quarter() {
         })
         .collect();
     assert_eq!(knee(&flat_never, 100.0), None);
+}
+
+#[test]
+fn knee_reads_the_running_maximum_and_needs_two_slow_steps_in_a_row() {
+    // A dip where voids seal (0.42 → 0.41) is not saturation, and one slow
+    // step (0.43 → 0.431) before a rise is no knee: the knee is where
+    // two steps in a row gain less than a quarter, at cov⁺ = 0.47.
+    let coverages = [
+        0.40, 0.42, 0.41, 0.43, 0.431, 0.45, 0.47, 0.471, 0.4715, 0.472,
+    ];
+    let curve: Vec<CurvePoint> = coverages
+        .iter()
+        .enumerate()
+        .map(|(j, &coverage)| CurvePoint {
+            amount_mm3: 50.0 + 2.0 * j as f64,
+            coverage,
+            overflow_ratio: None,
+        })
+        .collect();
+    let eta = efficiencies(&curve, 100.0);
+    for (got, want) in eta
+        .iter()
+        .zip([1.0, 0.0, 0.5, 0.05, 0.95, 1.0, 0.05, 0.025, 0.025])
+    {
+        assert!((got - want).abs() < 1e-9, "η {got} vs {want}: {eta:?}");
+    }
+    assert_eq!(knee(&curve, 100.0).map(|k| k.0), Some(6));
+}
+
+#[test]
+fn both_paths_are_compared_at_90_95_and_98_percent_with_a_verdict() {
+    let model = model();
+    let c = compare(&model, &serpentine(), &double_stroke_x(), None).unwrap();
+    let targets: Vec<f64> = c.fixed_targets.iter().map(|t| t.coverage).collect();
+    assert_eq!(targets, [0.90, 0.95, 0.98]);
+    let mut wins = [0, 0];
+    let sides = std::iter::once((
+        c.expert.at_target,
+        c.optimized.at_target,
+        c.verdict.at_target,
+    ))
+    .chain(
+        c.fixed_targets
+            .iter()
+            .map(|t| (t.expert, t.optimized, t.winner)),
+    );
+    for (expert, optimized, winner) in sides {
+        for at in [expert, optimized].into_iter().flatten() {
+            // Usable is model §5 at that amount: voids ≤ 5 %, taboo ≤ 1 %.
+            assert_eq!(
+                at.usable,
+                at.metrics.void <= 0.05 && at.metrics.taboo <= 0.01
+            );
+        }
+        let ratio = |at: Option<timplan::optimize::compare::AtTarget>| {
+            at.filter(|a| a.usable)
+                .and_then(|a| a.metrics.overflow_ratio)
+        };
+        let want = match (ratio(expert), ratio(optimized)) {
+            (Some(e), Some(o)) if e < o => Some(Role::Expert),
+            (Some(e), Some(o)) if o < e => Some(Role::Optimized),
+            (Some(_), None) => Some(Role::Expert),
+            (None, Some(_)) => Some(Role::Optimized),
+            _ => None,
+        };
+        assert_eq!(winner, want);
+        match winner {
+            Some(Role::Expert) => wins[0] += 1,
+            Some(Role::Optimized) => wins[1] += 1,
+            None => {}
+        }
+    }
+    assert_eq!([c.verdict.expert_wins, c.verdict.optimized_wins], wins);
+    assert_eq!(c.verdict.targets, 4);
 }
 
 #[test]

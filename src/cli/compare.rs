@@ -16,7 +16,8 @@ use timplan::fsio;
 use timplan::machine::Profile;
 use timplan::machine::program_check::{ProgramReport, check_program};
 use timplan::model::{Model, ModelOptions};
-use timplan::optimize::compare::{Comparison, Side, Target, compare};
+use timplan::model::{TABOO_MAX, VOID_MAX};
+use timplan::optimize::compare::{AtTarget, Comparison, Side, Target, compare};
 use timplan::path::Path;
 use timplan::product::Product;
 use timplan::report::Table;
@@ -148,6 +149,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         } else {
             println!("{}", table.to_text().trim_end());
         }
+        println!("\n{}", verdict_text(&comparison));
         for c in cycles.iter().flatten() {
             for note in &c.notes {
                 eprintln!("note: {note}");
@@ -218,11 +220,8 @@ pub fn comparison_table(
     };
     let unreachable = |s: &Side| format!("not reached (max {:.2} %)", 100.0 * s.max_coverage);
     row(&mut t, "file", &|i, _| file_name(inputs[i]));
-    row(&mut t, "overflow ratio at C*", &|_, s| match s.at_target {
-        Some(at) => at
-            .metrics
-            .overflow_ratio
-            .map_or("n/a".into(), |r| format!("{r:.4}")),
+    row(&mut t, "overflow ratio at C*", &|_, s| match &s.at_target {
+        Some(at) => at_text(at),
         None => unreachable(s),
     });
     let percent_at = |s: &Side, f: fn(&timplan::model::Metrics) -> f64| {
@@ -236,6 +235,11 @@ pub fn comparison_table(
         Some(a) => format!("{a:.2} ({:.3}·A0)", a / a0),
         None => format!("> {:.2} (3·A0)", 3.0 * a0),
     });
+    for fixed in &c.fixed_targets {
+        let name = format!("overflow ratio at {:.0} %", 100.0 * fixed.coverage);
+        let cell = |at: &Option<AtTarget>| at.as_ref().map_or("not reached".into(), at_text);
+        t.push([name, cell(&fixed.expert), cell(&fixed.optimized)]);
+    }
     row(&mut t, "strokes", &|_, s| s.strokes.to_string());
     row(&mut t, "segments", &|_, s| s.segments.to_string());
     row(&mut t, "dots", &|_, s| s.dots.to_string());
@@ -261,6 +265,48 @@ pub fn comparison_table(
     t
 }
 
+/// The overflow ratio at a target, marked when the path is not usable there.
+fn at_text(at: &AtTarget) -> String {
+    let ratio = at
+        .metrics
+        .overflow_ratio
+        .map_or("n/a".into(), |r| format!("{r:.4}"));
+    if at.usable {
+        ratio
+    } else {
+        let why = match (at.metrics.void > VOID_MAX, at.metrics.taboo > TABOO_MAX) {
+            (true, true) => "voids and taboo",
+            (true, false) => "voids",
+            _ => "taboo",
+        };
+        format!("{ratio} (not usable: {why})")
+    }
+}
+
+/// The verdict line: who wins at C*, and how many of the targets each wins.
+pub fn verdict_text(c: &Comparison) -> String {
+    let v = &c.verdict;
+    let at = match v.at_target {
+        Some(role) => format!("the {role} path wins at C* = {:.2} %", 100.0 * c.coverage),
+        None => format!(
+            "neither path wins at C* = {:.2} % (neither is usable there, or they tie)",
+            100.0 * c.coverage
+        ),
+    };
+    format!(
+        "verdict: {at}; of the {} targets (C*, {}), the optimized path wins {} and the expert \
+         path {}",
+        v.targets,
+        c.fixed_targets
+            .iter()
+            .map(|t| format!("{:.0} %", 100.0 * t.coverage))
+            .collect::<Vec<_>>()
+            .join(", "),
+        v.optimized_wins,
+        v.expert_wins
+    )
+}
+
 fn side_json(side: &Side, input: &Input, cycle: Option<&SideCycle>, a0: f64) -> Value {
     let at = side.at_target;
     let mut v = json!({
@@ -271,6 +317,7 @@ fn side_json(side: &Side, input: &Input, cycle: Option<&SideCycle>, a0: f64) -> 
         "amount_mm3": side.amount_mm3(),
         "amount_over_a0": side.amount_mm3().map(|a| a / a0),
         "amount_known_above_mm3": at.map(|t| t.below_mm3),
+        "usable": at.map(|t| t.usable),
         "coverage": at.map(|t| t.metrics.coverage),
         "strokes": side.strokes,
         "segments": side.segments,
@@ -306,5 +353,7 @@ pub fn comparison_json(
         "machine": profile.map(|p| p.name.clone()),
         "expert": side_json(&c.expert, inputs[0], cycles.map(|c| &c[0]), a0),
         "optimized": side_json(&c.optimized, inputs[1], cycles.map(|c| &c[1]), a0),
+        "fixed_targets": c.fixed_targets,
+        "verdict": c.verdict,
     })
 }

@@ -20,6 +20,11 @@ pub mod warnings;
 /// versions are never compared or resumed as one.
 pub const MODEL_VERSION: u32 = 2;
 
+/// The limits of a usable (converged) path, model §5.
+pub const COVERAGE_MIN: f64 = 0.80;
+pub const TABOO_MAX: f64 = 0.01;
+pub const VOID_MAX: f64 = 0.05;
+
 use crate::path::Path;
 use crate::product::{Grid, Masks, ObjectiveConfig, Process, Product};
 pub use deposit::Layout;
@@ -226,7 +231,7 @@ impl Model {
             void_init,
             void_med,
             overflow_ratio: (inside > 0.0).then(|| outside / inside),
-            converged: coverage >= 0.80 && taboo <= 0.01 && void <= 0.05,
+            converged: coverage >= COVERAGE_MIN && taboo <= TABOO_MAX && void <= VOID_MAX,
             amount_mm3: amount,
             lost_mm3: lost,
         };

@@ -8,7 +8,7 @@
 //! workspace and collected in order, so the thread count never changes a
 //! number.
 
-use crate::model::{Metrics, Model, NotSettled};
+use crate::model::{Metrics, Model, NotSettled, TABOO_MAX, VOID_MAX};
 use crate::path::Path;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -20,9 +20,11 @@ pub const CURVE_STEP: f64 = 0.02;
 /// The curve's last amount, as a share of `A0`; also the most material a
 /// path may use to reach the target (spec step 3).
 pub const CURVE_END: f64 = 3.0;
-/// The knee: the first point where less than this share of the added
-/// material covers new cooling area.
+/// The knee: the first point where, for two steps in a row, less than this
+/// share of the added material covers new cooling area.
 pub const KNEE_EFFICIENCY: f64 = 0.25;
+/// The fixed targets both paths are also compared at (spec step 5).
+pub const FIXED_TARGETS: [f64; 3] = [0.90, 0.95, 0.98];
 /// The bisection stops when the amount is known to this relative width.
 pub const AMOUNT_REL_TOL: f64 = 1e-4;
 
@@ -83,7 +85,9 @@ pub enum Target {
     /// Given by the user.
     Given,
     /// The knee of the expert's curve: point `index`, where the efficiency
-    /// `η` first fell below [`KNEE_EFFICIENCY`].
+    /// `η` of the running maximum of coverage fell below
+    /// [`KNEE_EFFICIENCY`] for two steps in a row (`efficiency` is the
+    /// first of the two).
     Knee { index: usize, efficiency: f64 },
 }
 
@@ -96,6 +100,58 @@ pub struct AtTarget {
     /// in `(below_mm3, amount_mm3]`.
     pub below_mm3: f64,
     pub metrics: Metrics,
+    /// Voids ≤ 5 % and taboo ≤ 1 % there (model §5; spec step 4): a path
+    /// that traps air or touches a taboo zone is not usable, whatever its
+    /// overflow.
+    pub usable: bool,
+}
+
+impl AtTarget {
+    /// Whether this beats `other` at the same target: usable, and with less
+    /// overflow, or the other not usable or not reaching it at all.
+    fn beats(&self, other: Option<&AtTarget>) -> bool {
+        if !self.usable {
+            return false;
+        }
+        match other {
+            Some(o) if o.usable => match (self.metrics.overflow_ratio, o.metrics.overflow_ratio) {
+                (Some(a), Some(b)) => a < b,
+                _ => false,
+            },
+            _ => true,
+        }
+    }
+}
+
+/// The winner at one target: `None` when neither path is usable there (or
+/// both are, with the same overflow).
+fn winner(expert: Option<&AtTarget>, optimized: Option<&AtTarget>) -> Option<Role> {
+    if expert.is_some_and(|e| e.beats(optimized)) {
+        Some(Role::Expert)
+    } else if optimized.is_some_and(|o| o.beats(expert)) {
+        Some(Role::Optimized)
+    } else {
+        None
+    }
+}
+
+/// Both paths at one of the [`FIXED_TARGETS`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FixedTarget {
+    pub coverage: f64,
+    pub expert: Option<AtTarget>,
+    pub optimized: Option<AtTarget>,
+    pub winner: Option<Role>,
+}
+
+/// The verdict line (spec step 5): the winner at `C*`, and how many of the
+/// targets (`C*` and the fixed ones) each path wins.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Verdict {
+    pub at_target: Option<Role>,
+    pub expert_wins: usize,
+    pub optimized_wins: usize,
+    pub targets: usize,
 }
 
 /// One side of the comparison.
@@ -143,6 +199,8 @@ pub struct Comparison {
     pub nominal_amount_mm3: f64,
     pub expert: Side,
     pub optimized: Side,
+    pub fixed_targets: Vec<FixedTarget>,
+    pub verdict: Verdict,
 }
 
 /// The amounts of the coverage curve: `a_j = A0·(0.5 + 0.02 j)` up to `3·A0`
@@ -154,21 +212,35 @@ pub fn curve_amounts(a0_mm3: f64) -> Vec<f64> {
         .collect()
 }
 
-/// `η_j = (cov_{j+1} − cov_j)·A0 / (a_{j+1} − a_j)`: the share of the added
-/// material that covers new cooling area (spec step 1). One fewer than points.
-pub fn efficiencies(curve: &[CurvePoint], a0_mm3: f64) -> Vec<f64> {
+/// `cov⁺_j = max_{i ≤ j} cov_i`: a dip where voids seal is not saturation
+/// (spec step 1).
+pub fn running_max_coverage(curve: &[CurvePoint]) -> Vec<f64> {
     curve
-        .windows(2)
-        .map(|w| (w[1].coverage - w[0].coverage) * a0_mm3 / (w[1].amount_mm3 - w[0].amount_mm3))
+        .iter()
+        .scan(f64::NEG_INFINITY, |max, p| {
+            *max = max.max(p.coverage);
+            Some(*max)
+        })
         .collect()
 }
 
-/// The knee: the first `j` with `η_j <` [`KNEE_EFFICIENCY`], with its `η_j`.
+/// `η_j = (cov⁺_{j+1} − cov⁺_j)·A0 / (a_{j+1} − a_j)`: the share of the
+/// added material that covers new cooling area (spec step 1). One fewer
+/// than points.
+pub fn efficiencies(curve: &[CurvePoint], a0_mm3: f64) -> Vec<f64> {
+    let cov = running_max_coverage(curve);
+    (0..curve.len().saturating_sub(1))
+        .map(|j| (cov[j + 1] - cov[j]) * a0_mm3 / (curve[j + 1].amount_mm3 - curve[j].amount_mm3))
+        .collect()
+}
+
+/// The knee: the first `j` with `η_j` and `η_{j+1}` both below
+/// [`KNEE_EFFICIENCY`], with its `η_j`; `C*` is `cov⁺_j` there.
 pub fn knee(curve: &[CurvePoint], a0_mm3: f64) -> Option<(usize, f64)> {
-    efficiencies(curve, a0_mm3)
-        .into_iter()
-        .enumerate()
-        .find(|(_, eta)| *eta < KNEE_EFFICIENCY)
+    let eta = efficiencies(curve, a0_mm3);
+    (0..eta.len().saturating_sub(1))
+        .find(|&j| eta[j] < KNEE_EFFICIENCY && eta[j + 1] < KNEE_EFFICIENCY)
+        .map(|j| (j, eta[j]))
 }
 
 /// Compares `expert` and `optimized` at equal coverage: `coverage`, or the
@@ -197,23 +269,68 @@ pub fn compare(
             }
             let (index, efficiency) = knee(&expert_curve, a0).ok_or(CompareError::NoKnee)?;
             (
-                expert_curve[index].coverage,
+                running_max_coverage(&expert_curve)[index],
                 Target::Knee { index, efficiency },
             )
         }
     };
+    let mut fixed_targets = Vec::with_capacity(FIXED_TARGETS.len());
+    let mut ws = model.workspace();
+    for coverage in FIXED_TARGETS {
+        let e = amount_for(
+            model,
+            expert,
+            Role::Expert,
+            &expert_curve,
+            coverage,
+            &mut ws,
+        )?;
+        let o = amount_for(
+            model,
+            optimized,
+            Role::Optimized,
+            &optimized_curve,
+            coverage,
+            &mut ws,
+        )?;
+        fixed_targets.push(FixedTarget {
+            coverage,
+            expert: e,
+            optimized: o,
+            winner: winner(e.as_ref(), o.as_ref()),
+        });
+    }
+    let expert = side(model, expert, Role::Expert, expert_curve, target_coverage)?;
+    let optimized = side(
+        model,
+        optimized,
+        Role::Optimized,
+        optimized_curve,
+        target_coverage,
+    )?;
+    let at_target = winner(expert.at_target.as_ref(), optimized.at_target.as_ref());
+    let winners = std::iter::once(at_target).chain(fixed_targets.iter().map(|t| t.winner));
+    let (mut expert_wins, mut optimized_wins) = (0, 0);
+    for w in winners {
+        match w {
+            Some(Role::Expert) => expert_wins += 1,
+            Some(Role::Optimized) => optimized_wins += 1,
+            None => {}
+        }
+    }
     Ok(Comparison {
         coverage: target_coverage,
         target,
         nominal_amount_mm3: a0,
-        expert: side(model, expert, Role::Expert, expert_curve, target_coverage)?,
-        optimized: side(
-            model,
-            optimized,
-            Role::Optimized,
-            optimized_curve,
-            target_coverage,
-        )?,
+        expert,
+        optimized,
+        verdict: Verdict {
+            at_target,
+            expert_wins,
+            optimized_wins,
+            targets: 1 + fixed_targets.len(),
+        },
+        fixed_targets,
     })
 }
 
@@ -322,6 +439,7 @@ fn amount_for(
     Ok(Some(AtTarget {
         amount_mm3: hi,
         below_mm3: lo,
+        usable: hi_metrics.void <= VOID_MAX && hi_metrics.taboo <= TABOO_MAX,
         metrics: hi_metrics,
     }))
 }
