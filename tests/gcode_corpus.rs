@@ -1,22 +1,30 @@
 //! The importer against LinuxCNC's own interpreter on the sample programs
 //! LinuxCNC ships (`/usr/share/linuxcnc/ncfiles`), with the spindle as the
 //! dispenser (M3/M4 on, M5 off, immediate: how plasma and laser programs
-//! signal "process on"). For every program, either our strokes and dots are
-//! rs274's (to 1e-4 in the program's units; arcs by end point and centre),
-//! or our importer refuses it naming the construct. Never a panic, never a
-//! different path.
+//! signal "process on"); rapids with it on lay material too (spec: Import).
+//! For every program, either our strokes and dots are rs274's, or our
+//! importer refuses it naming the construct. Never a panic, never a
+//! different path, never a hang.
+//!
+//! rs274 runs each time with the same tool table (tools 1–99, zero
+//! offsets) and a fresh parameter file (all zero, `#5220` = 1), written by
+//! `rs274::run`. It prints positions with 4 decimals in the program's
+//! units, so "exactly" means: within half of the last printed digit (plus
+//! one more digit where a work offset, itself printed rounded, is added).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use timplan::gcode::canon::{Canon, Move};
-use timplan::gcode::import::{Dispensing, dispensing, import_program};
+use timplan::gcode::import::{
+    Dispensing, dispensing_with_rapid, end_point, import_program, moves_head,
+};
 use timplan::gcode::options::{DwellWords, ReadOptions, Units};
 use timplan::gcode::rs274::{self, Rs274Dispenser};
 
 const SAMPLES: &str = "/usr/share/linuxcnc/ncfiles";
 
-/// Programs with neither parameters nor O-words that rs274 runs, and that
-/// use nothing the importer refuses: these must match.
+/// Programs rs274 runs to the end that must match, among them ones with
+/// parameters, expressions, O-word loops and subroutines.
 const MUST_MATCH: &[&str] = &[
     "3dtest.ngc",
     "arcspiral.ngc",
@@ -24,6 +32,13 @@ const MUST_MATCH: &[&str] = &[
     "plasmatest.ngc",
     "tort.ngc",
 ];
+
+/// At least this many of the programs rs274 runs to the end must match.
+const AT_LEAST_MATCHED: usize = 90;
+
+/// The rapid speed of the reading options: rapids with the dispenser on
+/// are feed moves at this speed on both sides.
+const RAPID: f64 = 10_000.0;
 
 fn ngc_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
@@ -89,7 +104,63 @@ fn same_move(ours: &Move, theirs: &Move, tol: f64) -> Result<(), String> {
     }
 }
 
+/// Every canonical motion and dwell, in order, against rs274's.
+fn compare_moves(ours: &[Move], theirs: &[Move], tol: f64) -> Result<(), String> {
+    // Zero-length moves move nothing (rs274 prints one for a tool change
+    // at the tool-change position, which the importer ignores).
+    let motions = |moves: &[Move]| -> Vec<Move> {
+        let mut at = [0.0; 3];
+        let mut out = Vec::new();
+        for m in moves {
+            match &m.canon {
+                Canon::Dispenser { .. } | Canon::Stop => {}
+                Canon::Dwell { .. } => out.push(m.clone()),
+                c => {
+                    if moves_head(at, c) {
+                        out.push(m.clone());
+                    }
+                    at = end_point(c).unwrap_or(at);
+                }
+            }
+        }
+        out
+    };
+    let (a, b) = (motions(ours), motions(theirs));
+    if a.len() != b.len() {
+        return Err(format!("{} motions, rs274 {}", a.len(), b.len()));
+    }
+    for (m, n) in a.iter().zip(&b) {
+        let same = match (&m.canon, &n.canon) {
+            (Canon::Rapid { to: x }, Canon::Rapid { to: y }) => close3(x, y, tol),
+            (Canon::Dwell { seconds: x }, Canon::Dwell { seconds: y }) => close(*x, *y, 1e-4),
+            (
+                Canon::ArcOffPlane {
+                    to: x, center: cx, clockwise: dx, ..
+                },
+                Canon::ArcOffPlane {
+                    to: y, center: cy, clockwise: dy, ..
+                },
+            ) => close3(x, y, tol) && close3(cx, cy, tol) && dx == dy,
+            _ => same_move(m, n, tol).is_ok(),
+        };
+        if !same {
+            return Err(format!(
+                "line {}: ours {:?}, rs274 (output line {}) {:?}",
+                m.pos.line, m.canon, n.pos.line, n.canon
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn compare(ours: &Dispensing, theirs: &Dispensing, tol: f64) -> Result<(), String> {
+    if ours.rapids_with_dispenser_on.len() != theirs.rapids_with_dispenser_on.len() {
+        return Err(format!(
+            "{} rapids with the dispenser on, rs274 {}",
+            ours.rapids_with_dispenser_on.len(),
+            theirs.rapids_with_dispenser_on.len()
+        ));
+    }
     if ours.strokes.len() != theirs.strokes.len() {
         return Err(format!(
             "{} strokes, rs274 {}",
@@ -134,6 +205,8 @@ fn compare(ours: &Dispensing, theirs: &Dispensing, tol: f64) -> Result<(), Strin
 struct Counts {
     matched: Vec<String>,
     refused: BTreeMap<&'static str, Vec<String>>,
+    /// Refused programs that rs274 runs to the end.
+    refused_rs274_ran: usize,
     rs274_failed: Vec<String>,
     failures: Vec<String>,
 }
@@ -155,9 +228,10 @@ fn importer_reproduces_rs274_or_names_what_it_refuses_on_every_sample() {
         files.len() > 100,
         "expected LinuxCNC's samples under {SAMPLES}"
     );
-    let options =
-        ReadOptions::from_commands(&["M3", "M4"], &["M5"], false, DwellWords::PSeconds, 1.0)
-            .unwrap();
+    let options = ReadOptions {
+        rapid_mm_per_min: RAPID,
+        ..ReadOptions::from_commands(&["M3"], &["M5"], false, DwellWords::PSeconds, 1.0).unwrap()
+    };
     let mut counts = Counts::default();
     for file in &files {
         let name = file.strip_prefix(SAMPLES).unwrap().display().to_string();
@@ -173,11 +247,18 @@ fn importer_reproduces_rs274_or_names_what_it_refuses_on_every_sample() {
         let theirs = || rs274::run(file, Rs274Dispenser::Spindle).unwrap();
         match ours {
             Err(e) => match e.construct() {
-                Some(c) => counts
-                    .refused
-                    .entry(c.category())
-                    .or_default()
-                    .push(format!("{name}: {e}")),
+                Some(c) => {
+                    let rs274_ends = matches!(theirs(), Ok(t) if t.error.is_none());
+                    counts.refused_rs274_ran += usize::from(rs274_ends);
+                    counts
+                        .refused
+                        .entry(c.category())
+                        .or_default()
+                        .push(format!(
+                            "{name}{}: {e}",
+                            if rs274_ends { " (rs274 runs it)" } else { "" }
+                        ));
+                }
                 None => match theirs() {
                     Ok(t) if t.error.is_some() => counts.rs274_failed.push(format!(
                         "{name}: both refuse; ours: {e}; rs274: {}",
@@ -212,13 +293,18 @@ fn importer_reproduces_rs274_or_names_what_it_refuses_on_every_sample() {
                 }
                 let inches = import.summary.units.contains(&Units::Inch)
                     || theirs.units.contains(&Units::Inch);
-                let tol_mm = 1e-4 * if inches { 25.4 } else { 1.0 };
-                match compare(&import.dispensing, &dispensing(&theirs.moves), tol_mm) {
+                let digits = if theirs.offsets_used { 1.5 } else { 0.5 };
+                let tol_mm = digits * 1e-4 * if inches { 25.4 } else { 1.0 } + 1e-9;
+                let same = compare_moves(&import.moves, &theirs.moves, tol_mm).and_then(|()| {
+                    compare(&import.dispensing, &dispensing_with_rapid(&theirs.moves, RAPID), tol_mm)
+                });
+                match same {
                     Ok(()) => {
                         let d = &import.dispensing;
                         let moves: usize = d.strokes.iter().map(|s| s.moves.len()).sum();
                         counts.matched.push(format!(
-                            "{name} ({} strokes, {moves} moves, {} dots)",
+                            "{name} ({} canonical moves; {} strokes of {moves} moves, {} dots)",
+                            import.moves.len(),
                             d.strokes.len(),
                             d.dots.len()
                         ));
@@ -247,13 +333,20 @@ fn importer_reproduces_rs274_or_names_what_it_refuses_on_every_sample() {
         eprintln!("  {l}");
     }
     eprintln!(
-        "total {}: matched {}, refused {refused}, rs274 failed {}, failures {}",
+        "total {}: matched {}, refused {refused} ({} of them run by rs274 to the end), \
+         rs274 failed {}, failures {}",
         files.len(),
         counts.matched.len(),
+        counts.refused_rs274_ran,
         counts.rs274_failed.len(),
         counts.failures.len()
     );
     assert!(counts.failures.is_empty(), "{}", counts.failures.join("\n"));
+    assert!(
+        counts.matched.len() >= AT_LEAST_MATCHED,
+        "only {} programs match rs274",
+        counts.matched.len()
+    );
     for must in MUST_MATCH {
         assert!(
             counts

@@ -30,14 +30,22 @@ fn a_stroke_is_the_run_of_feed_moves_with_the_dispenser_on_at_rate_over_feed() {
 }
 
 #[test]
-fn a_rapid_ends_a_stroke_and_is_reported_when_the_dispenser_is_on() {
+fn a_rapid_with_the_dispenser_on_lays_material_at_the_rapid_speed_and_is_a_warning() {
+    // spec: Import, "a dispensing G0 lays material like a G1 at the rapid
+    // feed (and is reported as a warning)"; the stroke is not split.
     let i = import("G0 X0 Y0\nM64 P0\nG1 X1 F600\nG0 X2\nG1 X3\nM65 P0");
     assert_eq!(
         i.path.strokes,
-        vec![vec![[0.0, 0.0], [1.0, 0.0]], vec![[2.0, 0.0], [3.0, 0.0]]]
+        vec![vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]]
     );
+    let rapid_mm_per_s = timplan::gcode::options::DEFAULT_RAPID_MM_PER_MIN / 60.0;
+    let lambda = i.path.lambda_mm3_per_mm.as_ref().unwrap();
+    assert!((lambda[0][1] - 2.0 / rapid_mm_per_s).abs() < 1e-12, "{lambda:?}");
+    assert!((lambda[0][0] - 0.2).abs() < 1e-12);
     assert_eq!(i.dispensing.rapids_with_dispenser_on.len(), 1);
     assert_eq!(i.dispensing.rapids_with_dispenser_on[0].line, 4);
+    assert_eq!(i.summary.warnings.len(), 1);
+    assert!(i.summary.warnings[0].starts_with("line 4:"), "{:?}", i.summary.warnings);
 }
 
 #[test]

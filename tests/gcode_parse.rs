@@ -120,14 +120,9 @@ fn marlin_checksum_is_the_xor_of_the_bytes_before_the_star() {
 
 #[test]
 fn refused_constructs_are_named_with_their_column() {
-    let cases: [(&[u8], usize, Construct); 7] = [
-        (b"#1 = 2", 1, Construct::Parameter),
-        (b"G1 X#1", 5, Construct::Parameter),
-        (b"G1 X #<name>", 6, Construct::Parameter),
-        (b"G1 X[1 + 2]", 5, Construct::Expression),
-        (b"[1]", 1, Construct::Expression),
-        (b"o100 sub", 1, Construct::OWord),
+    let cases: [(&[u8], usize, Construct); 2] = [
         (b"G1 @1 ^30", 4, Construct::Polar("'@' word".into())),
+        (b"G1 ^30", 4, Construct::Polar("'^' word".into())),
     ];
     for (text, column, construct) in cases {
         let e = error(text);
@@ -185,7 +180,7 @@ fn a_program_is_its_lines_numbered_from_one() {
 }
 
 #[test]
-fn a_lone_program_number_line_is_accepted_but_o_words_elsewhere_are_refused() {
+fn a_lone_program_number_line_is_accepted_and_o_words_need_a_keyword() {
     use timplan::gcode::interp::interpret;
     use timplan::gcode::options::ReadOptions;
     let options = ReadOptions::from_commands(
@@ -201,13 +196,15 @@ fn a_lone_program_number_line_is_accepted_but_o_words_elsewhere_are_refused() {
         &options,
     );
     assert!(ok.is_ok(), "{ok:?}");
-    for (text, line) in [
-        (&b"G21\nO1001\nG1 X1 Y1 F100\n"[..], 2),
-        (&b"o100 sub\nG1 X1 F100\no100 endsub\n"[..], 1),
-        (&b"O1001 G1 X1\n"[..], 1),
+    for (text, line, says) in [
+        (&b"G21\nO1001\nG1 X1 Y1 F100\n"[..], 2, "program number"),
+        (&b"O1001 G1 X1\n"[..], 1, "needs a keyword"),
+        (&b"G1 X1 O100 F100\n"[..], 1, "O-word must begin"),
     ] {
         let err = interpret(text, &options).unwrap_err();
         assert_eq!(err.pos.line, line, "{err}");
-        assert!(err.to_string().contains("O-word"), "{err}");
+        assert!(err.to_string().contains(says), "{err}");
     }
+    let sub = interpret(b"o100 sub\nG1 X1 F100\no100 endsub\nM2\n", &options).unwrap();
+    assert!(sub.moves.iter().all(|m| m.canon == timplan::gcode::canon::Canon::Stop));
 }

@@ -123,10 +123,20 @@ fn rs274_output_becomes_canonical_moves_in_mm() {
 }
 
 #[test]
-fn offsets_and_motions_canon_cannot_hold_are_refused() {
+fn offsets_make_machine_coordinates_and_what_canon_cannot_hold_is_refused() {
+    // rs274 prints program coordinates: the G5x and G92 offsets are added.
+    let out = read_output(
+        "  1 N..... SET_G5X_OFFSET(2, 10.0000, 5.0000, 0.0000, 0.0000, 0.0000, 0.0000)\n\
+         2 N..... SET_G92_OFFSET(1.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000)\n\
+         3 N..... STRAIGHT_TRAVERSE(1.0000, 2.0000, 3.0000, 0.0000, 0.0000, 0.0000)",
+        Rs274Dispenser::Spindle,
+    )
+    .unwrap();
+    assert_eq!(out.moves[0].canon, Canon::Rapid { to: [12.0, 7.0, 3.0] });
+    assert!(out.offsets_used);
     assert!(
         read_output(
-            "  2 N..... SET_G92_OFFSET(1.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000)",
+            "  2 N..... SET_XY_ROTATION(30.0000)",
             Rs274Dispenser::Spindle
         )
         .is_err()

@@ -43,8 +43,19 @@ pub enum GCode {
     CutterCompensationOff,
     /// Group 8: G43 (Z only; reported as ignored) and G49.
     ToolLength { on: bool },
-    /// Group 12: G54, the only work system read (taken as the identity).
-    WorkOffset,
+    /// Group 12: G54 … G59.3 as 1 … 9.
+    WorkOffset(usize),
+    /// Group 0: G53, the motion of its block in machine coordinates.
+    MachineCoords,
+    /// Group 0: G10 (L2, L20: work offsets).
+    SetOffsets,
+    /// Group 0: G28 (`g30: false`), G30; `store`: G28.1, G30.1.
+    Home { g30: bool, store: bool },
+    /// Group 0: G92 (0), G92.1 (1), G92.2 (2), G92.3 (3).
+    AxisOffset(u32),
+    /// A dialect's code that moves no material (Fanuc's G5.1 Q1, G8 P1),
+    /// in tenths; a group of its own.
+    Housekeeping(u32),
     /// Group 13: G61, G61.1, G64 (in tenths: 610, 611, 640).
     PathControl(u32),
 }
@@ -53,7 +64,12 @@ impl GCode {
     /// The modal group: two codes of one group in a block are an error.
     pub fn group(&self) -> u32 {
         match self {
-            GCode::Dwell => 0,
+            GCode::Dwell
+            | GCode::MachineCoords
+            | GCode::SetOffsets
+            | GCode::Home { .. }
+            | GCode::AxisOffset(_) => 0,
+            GCode::Housekeeping(code) => 10_000 + code,
             GCode::Motion(_) => 1,
             GCode::Plane(_) => 2,
             GCode::Incremental(_) => 3,
@@ -62,7 +78,7 @@ impl GCode {
             GCode::Units(_) => 6,
             GCode::CutterCompensationOff => 7,
             GCode::ToolLength { .. } => 8,
-            GCode::WorkOffset => 12,
+            GCode::WorkOffset(_) => 12,
             GCode::PathControl(_) => 13,
         }
     }
@@ -83,9 +99,13 @@ pub fn name(letter: char, tenths: u32) -> String {
     }
 }
 
-/// What a G code (in tenths) is, or the construct it is refused as.
-pub fn g_code(code: u32) -> Result<GCode, Construct> {
+/// What a G code (in tenths) is under the dialect's `housekeeping` codes
+/// (`"G5.1"`), or the construct it is refused as.
+pub fn g_code(code: u32, housekeeping: &[&str]) -> Result<GCode, Construct> {
     let n = name('G', code);
+    if housekeeping.contains(&n.as_str()) {
+        return Ok(GCode::Housekeeping(code));
+    }
     Ok(match code {
         0 => GCode::Motion(Some(Motion::Rapid)),
         10 => GCode::Motion(Some(Motion::Line)),
@@ -106,14 +126,29 @@ pub fn g_code(code: u32) -> Result<GCode, Construct> {
         400 => GCode::CutterCompensationOff,
         430 => GCode::ToolLength { on: true },
         490 => GCode::ToolLength { on: false },
-        540 => GCode::WorkOffset,
+        540 => GCode::WorkOffset(1),
+        550 => GCode::WorkOffset(2),
+        560 => GCode::WorkOffset(3),
+        570 => GCode::WorkOffset(4),
+        580 => GCode::WorkOffset(5),
+        590 => GCode::WorkOffset(6),
+        591 => GCode::WorkOffset(7),
+        592 => GCode::WorkOffset(8),
+        593 => GCode::WorkOffset(9),
+        530 => GCode::MachineCoords,
+        100 => GCode::SetOffsets,
+        280 => GCode::Home { g30: false, store: false },
+        281 => GCode::Home { g30: false, store: true },
+        300 => GCode::Home { g30: true, store: false },
+        301 => GCode::Home { g30: true, store: true },
+        920..=923 => GCode::AxisOffset(code - 920),
         610 | 611 | 640 => GCode::PathControl(code),
         50..=53 => return Err(Construct::Spline(n)),
         930 => return Err(Construct::InverseTimeFeed),
         950 => return Err(Construct::FeedPerRevolution),
         410 | 411 | 420 | 421 => return Err(Construct::CutterCompensation(n)),
         150 | 160 => return Err(Construct::Polar(n)),
-        100 | 280 | 281 | 300 | 301 | 530 | 541 | 550..=593 | 920..=923 | 520 => {
+        541 | 520 => {
             return Err(Construct::CoordinateSystem(n));
         }
         730 | 740 | 760 | 810..=890 => return Err(Construct::CannedCycle(n)),
@@ -175,6 +210,13 @@ pub fn m_code(m: u32, p: Option<f64>, options: &ReadOptions) -> Result<MAction, 
     }
     if let Some(code) = options.dispenser_off.iter().find(|c| c.matches(m, p)) {
         return Ok(dispenser(code, false));
+    }
+    let n = format!("M{m}");
+    if options.dialect.housekeeping.contains(&n.as_str()) {
+        return Ok(MAction::Ignored(n));
+    }
+    if options.dialect.extra_end.contains(&m) {
+        return Ok(MAction::End);
     }
     Ok(match m {
         62..=65 => {

@@ -37,12 +37,11 @@ pub enum ErrorKind {
 /// The constructs the importer refuses by name (`spec/programs.md`, Import).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Construct {
-    /// `O100 sub`, `o<name> call`, ...
-    OWord,
-    /// `#1`, `#<name>`.
-    Parameter,
-    /// `[1 + 2]`.
-    Expression,
+    /// `o<name> call` of a subroutine that is not in the program (LinuxCNC
+    /// would look for a file of that name).
+    SubroutineFile(String),
+    /// A predefined parameter the importer does not know (`#<_hal[...]>`).
+    Parameter(String),
     /// `G15`/`G16`, and LinuxCNC's `@radius ^angle` words.
     Polar(String),
     /// `G5`, `G5.1`, `G5.2`.
@@ -55,7 +54,7 @@ pub enum Construct {
     FeedPerRevolution,
     /// `G41`, `G42`, `G41.1`, `G42.1`.
     CutterCompensation(String),
-    /// `G10`, `G92`, `G92.x`, `G53`, `G55`–`G59.3`, `G28`, `G30`, ...
+    /// `G10 L1`, `G10 L10`, rotated work offsets, `G52`, ...
     CoordinateSystem(String),
     /// `G73`, `G76`, `G81`–`G89`.
     CannedCycle(String),
@@ -72,15 +71,16 @@ pub enum Construct {
     FeedWithUnitChange,
     /// A dispensing move before any move set X and Y: its start is unknown.
     UnknownStart,
+    /// More blocks executed than the limit: a loop that may never end.
+    BlockLimit(u64),
 }
 
 impl Construct {
     /// A short, stable name of the kind of construct, for counting.
     pub fn category(&self) -> &'static str {
         match self {
-            Construct::OWord => "O-word",
-            Construct::Parameter => "parameter",
-            Construct::Expression => "expression",
+            Construct::SubroutineFile(_) => "subroutine file",
+            Construct::Parameter(_) => "predefined parameter",
             Construct::Polar(_) => "polar coordinates",
             Construct::Spline(_) => "spline",
             Construct::ArcOutsideXy(_) => "arc outside the XY plane",
@@ -95,6 +95,7 @@ impl Construct {
             Construct::Letter(_) => "unknown letter",
             Construct::FeedWithUnitChange => "F with a change of units",
             Construct::UnknownStart => "dispensing from an unknown position",
+            Construct::BlockLimit(_) => "block limit",
         }
     }
 }
@@ -102,9 +103,10 @@ impl Construct {
 impl std::fmt::Display for Construct {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Construct::OWord => write!(f, "O-word (subroutines and control flow)"),
-            Construct::Parameter => write!(f, "parameter '#'"),
-            Construct::Expression => write!(f, "expression '[...]'"),
+            Construct::SubroutineFile(s) => {
+                write!(f, "a call of {s}, which is not defined in the program (a subroutine file)")
+            }
+            Construct::Parameter(m) => write!(f, "parameter: {m}"),
             Construct::Polar(c) => write!(f, "polar coordinates ({c})"),
             Construct::Spline(c) => write!(f, "spline {c}"),
             Construct::ArcOutsideXy(c) => write!(
@@ -128,6 +130,11 @@ impl std::fmt::Display for Construct {
             Construct::UnknownStart => write!(
                 f,
                 "a dispensing move before any absolute move set X and Y (its start is unknown)"
+            ),
+            Construct::BlockLimit(n) => write!(
+                f,
+                "a program that runs more than {n} blocks (a loop that may never end; \
+                 the limit is a read option)"
             ),
         }
     }

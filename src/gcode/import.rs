@@ -111,15 +111,22 @@ pub struct CanonDot {
 pub struct Dispensing {
     pub strokes: Vec<CanonStroke>,
     pub dots: Vec<CanonDot>,
-    /// Rapids that moved with the dispenser on: they end a stroke and
-    /// nothing is counted for them (the rapid speed is the machine's).
+    /// Rapids that moved with the dispenser on: they lay material as feed
+    /// moves at the machine's rapid speed (and are reported as warnings).
     pub rapids_with_dispenser_on: Vec<SourcePos>,
 }
 
 /// Groups canonical moves into strokes and dots. The head starts at the
 /// origin (as LinuxCNC's interpreter assumes); the interpreter refuses a
-/// dispensing move whose start no move has set.
+/// dispensing move whose start no move has set. A rapid with the dispenser
+/// on lays material like a feed move at the default rapid speed.
 pub fn dispensing(moves: &[Move]) -> Dispensing {
+    dispensing_with_rapid(moves, super::options::DEFAULT_RAPID_MM_PER_MIN)
+}
+
+/// `dispensing`, where a rapid with the dispenser on lays material like a
+/// feed move at `rapid_mm_per_min` (spec: Import).
+pub fn dispensing_with_rapid(moves: &[Move], rapid_mm_per_min: f64) -> Dispensing {
     let mut out = Dispensing::default();
     let mut valve = Valve::default();
     let mut at = [0.0; 3];
@@ -155,6 +162,21 @@ pub fn dispensing(moves: &[Move]) -> Dispensing {
                 }
                 let open = valve.start_motion();
                 let to = end_point(canon).unwrap_or(at);
+                let as_feed;
+                let (canon, m) = match canon {
+                    Canon::Rapid { to } if open => {
+                        out.rapids_with_dispenser_on.push(m.pos);
+                        as_feed = Move {
+                            canon: Canon::Line {
+                                to: *to,
+                                feed_mm_per_min: rapid_mm_per_min,
+                            },
+                            pos: m.pos,
+                        };
+                        (&as_feed.canon, &as_feed)
+                    }
+                    _ => (canon, m),
+                };
                 match canon {
                     Canon::Line {
                         feed_mm_per_min, ..
@@ -175,12 +197,7 @@ pub fn dispensing(moves: &[Move]) -> Dispensing {
                             .moves
                             .push(m.clone());
                     }
-                    _ => {
-                        if open && matches!(canon, Canon::Rapid { .. }) {
-                            out.rapids_with_dispenser_on.push(m.pos);
-                        }
-                        finish(&mut stroke, &mut out);
-                    }
+                    _ => finish(&mut stroke, &mut out),
                 }
                 at = to;
                 if !valve.is_open() {
@@ -298,7 +315,7 @@ impl Import {
 /// Reads a program's text into a `Path` under `options`.
 pub fn import_program(text: &[u8], options: &ReadOptions) -> Result<Import, GcodeError> {
     let program = interpret(text, options)?;
-    let dispensing = dispensing(&program.moves);
+    let dispensing = dispensing_with_rapid(&program.moves, options.rapid_mm_per_min);
     let path = to_path(
         &dispensing,
         options.rate_mm3_per_s,

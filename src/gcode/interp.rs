@@ -6,9 +6,11 @@
 //! length compensation, work offset, path control, distance modes, motion,
 //! stop.
 //!
-//! Positions are kept in the program's current units, as LinuxCNC keeps
-//! them (so arc centres come out of the same arithmetic), and converted to
-//! millimetres in each canonical move.
+//! Positions are kept in the program's coordinates and current units, as
+//! LinuxCNC keeps them (so arc centres come out of the same arithmetic),
+//! and converted to machine millimetres in each canonical move (work
+//! offsets in `coords`). Parameters and expressions are evaluated before a
+//! block runs (`values`); O-word control flow is `flow`'s.
 
 use super::arc;
 use super::canon::{Canon, Move, SourcePos};
@@ -17,7 +19,8 @@ use super::error::{Construct, GcodeError};
 use super::import::Valve;
 use super::modal::{self, Words};
 use super::options::{DwellWords, ReadOptions, Units};
-use super::parse::{Block, blocks};
+use super::params::Store;
+use super::parse::Block;
 use std::collections::BTreeMap;
 
 /// What the reader noticed besides the moves.
@@ -35,6 +38,10 @@ pub struct ReadSummary {
     pub block_delete_lines: usize,
     /// Where the program ended (M2, M30, closing `%`); `None`: at the end of the text.
     pub program_end: Option<SourcePos>,
+    /// Things the user should know that change no number (a mid-program G20).
+    pub notices: Vec<String>,
+    /// Things that may not be what the program meant (a dispensing G0).
+    pub warnings: Vec<String>,
 }
 
 /// A program read into canonical moves.
@@ -44,65 +51,50 @@ pub struct Program {
     pub summary: ReadSummary,
 }
 
-/// Reads a program's text into canonical moves under `options`.
+/// Reads a program's text into canonical moves under `options`: the
+/// blocks run in `flow`, which follows the O-words and counts blocks.
 pub fn interpret(text: &[u8], options: &ReadOptions) -> Result<Program, GcodeError> {
-    let mut state = Interpreter::new(options);
-    let mut opened_by_percent = false;
-    let mut seen_words = false;
-    for block in blocks(text) {
-        let block = block?;
-        if block.percent {
-            if seen_words || opened_by_percent {
-                state.summary.program_end = Some(SourcePos {
-                    line: block.line,
-                    column: 1,
-                });
-                break;
-            }
-            opened_by_percent = true;
-            continue;
-        }
-        if let Some(number) = &block.program_number {
-            // Only the program's first block may name its number.
-            if seen_words {
-                return Err(GcodeError::refused(number.pos, Construct::OWord));
-            }
-            state.ignore("O (program number)");
-        }
-        seen_words |= !block.is_empty() || block.program_number.is_some();
-        if state.block(&block)? {
-            break;
-        }
-    }
-    Ok(Program {
-        moves: state.moves,
-        summary: state.summary,
-    })
+    super::flow::run(text, options)
 }
 
-struct Interpreter<'o> {
-    options: &'o ReadOptions,
-    units: Units,
-    /// Current position in program units.
-    pos: [f64; 3],
+pub(super) struct Interpreter<'o> {
+    pub options: &'o ReadOptions,
+    pub units: Units,
+    /// Current position in program coordinates and units (LinuxCNC's
+    /// `current_x`…: arcs are computed there).
+    pub pos: [f64; 3],
+    /// The selected work offset and the G92 offset, mm: machine =
+    /// program × unit + g5x + g92 (`coords`).
+    pub g5x: [f64; 3],
+    pub g92: [f64; 3],
+    /// The selected coordinate system, 1 (G54) … 9 (G59.3).
+    pub system: usize,
+    pub params: Store,
     /// Whether an absolute move has set each axis yet.
-    known: [bool; 3],
-    incremental: bool,
+    pub known: [bool; 3],
+    pub incremental: bool,
     arc_centre_absolute: bool,
-    plane: ArcPlane,
-    motion: Option<Motion>,
-    feed_mm_per_min: f64,
-    valve: Valve,
-    moves: Vec<Move>,
-    summary: ReadSummary,
+    pub plane: ArcPlane,
+    pub motion: Option<Motion>,
+    pub feed_mm_per_min: f64,
+    pub valve: Valve,
+    pub moves: Vec<Move>,
+    pub summary: ReadSummary,
+    /// Whether any motion has run (a later G20/G21 is reported).
+    moved: bool,
 }
 
 impl<'o> Interpreter<'o> {
-    fn new(options: &'o ReadOptions) -> Interpreter<'o> {
+    pub fn new(options: &'o ReadOptions) -> Interpreter<'o> {
         Interpreter {
             options,
             units: options.default_units,
             pos: [0.0; 3],
+            g5x: [0.0; 3],
+            g92: [0.0; 3],
+            system: 1,
+            params: Store::default(),
+            moved: false,
             known: [false; 3],
             incremental: false,
             arc_centre_absolute: false,
@@ -115,22 +107,23 @@ impl<'o> Interpreter<'o> {
         }
     }
 
-    fn ignore(&mut self, what: impl Into<String>) {
+    pub fn ignore(&mut self, what: impl Into<String>) {
         *self.summary.ignored.entry(what.into()).or_insert(0) += 1;
     }
 
-    fn emit(&mut self, canon: Canon, pos: SourcePos) {
+    pub fn emit(&mut self, canon: Canon, pos: SourcePos) {
         self.valve.apply(self.mm(self.pos), &canon);
         self.moves.push(Move { canon, pos });
     }
 
-    fn mm(&self, p: [f64; 3]) -> [f64; 3] {
+    /// A point in program coordinates as machine coordinates in mm.
+    pub fn mm(&self, p: [f64; 3]) -> [f64; 3] {
         let k = self.units.mm();
-        [p[0] * k, p[1] * k, p[2] * k]
+        [0, 1, 2].map(|i| p[i] * k + self.g5x[i] + self.g92[i])
     }
 
     /// Executes one block; `Ok(true)` when the program ends here.
-    fn block(&mut self, block: &Block) -> Result<bool, GcodeError> {
+    pub fn block(&mut self, block: &Block) -> Result<bool, GcodeError> {
         if block.block_delete {
             self.summary.block_delete_lines += 1;
             if self.options.block_delete {
@@ -138,7 +131,7 @@ impl<'o> Interpreter<'o> {
             }
         }
         let w = modal::sort_words(block, self.options)?;
-        let dwell = w.g(0).is_some();
+        let dwell = w.dwells();
         let motion = match w.g(1) {
             Some((GCode::Motion(m), _)) => m,
             _ => self.motion,
@@ -186,14 +179,14 @@ impl<'o> Interpreter<'o> {
                 MAction::Pause | MAction::End => {}
             }
         }
-        if let Some((_, g4)) = w.g(0) {
+        if let Some((GCode::Dwell, g4)) = w.g(0) {
             let seconds = modal::dwell_seconds(&w, g4, self.options.dwell)?;
             self.emit(Canon::Dwell { seconds }, g4.pos);
         }
         for (g, _) in &w.g {
             match *g {
                 GCode::Plane(p) => self.plane = p,
-                GCode::Units(u) => self.set_units(u),
+                GCode::Units(u) => self.set_units(u, w.g(6).map_or_else(SourcePos::default, |(_, g)| g.pos)),
                 GCode::CutterCompensationOff => self.ignore("G40"),
                 GCode::ToolLength { on } => {
                     self.ignore(if on { "G43" } else { "G49" });
@@ -201,7 +194,12 @@ impl<'o> Interpreter<'o> {
                         self.ignore("H");
                     }
                 }
-                GCode::WorkOffset => self.ignore("G54"),
+                GCode::WorkOffset(n) => self.select_system(n, w.g(12).map(|(_, g)| g.pos))?,
+                GCode::Housekeeping(code) => self.ignore(codes::name('G', code)),
+                GCode::MachineCoords
+                | GCode::SetOffsets
+                | GCode::Home { .. }
+                | GCode::AxisOffset(_) => {}
                 GCode::PathControl(611) => self.ignore("G61.1"),
                 GCode::PathControl(code) => {
                     let mut mode = codes::name('G', code);
@@ -221,12 +219,15 @@ impl<'o> Interpreter<'o> {
             }
         }
         self.motion = motion;
+        if let Some(g) = w.axis_user() {
+            self.offsets_or_home(g, &w)?;
+        }
         let axis_given = ['X', 'Y', 'Z']
             .iter()
             .any(|l| w.get(*l).is_some() && !(dwell_x && *l == 'X'));
         let offsets_given = ['I', 'J', 'K'].iter().any(|l| w.get(*l).is_some());
         let moves = axis_given || (is_arc && (offsets_given || w.get('R').is_some()));
-        if let Some(m) = motion.filter(|_| moves) {
+        if let Some(m) = motion.filter(|_| moves && w.axis_user().is_none()) {
             self.motion_block(m, &w, dwell_x, block)?;
         }
         for (action, m, word) in &w.m {
@@ -254,7 +255,15 @@ impl<'o> Interpreter<'o> {
         Ok(false)
     }
 
-    fn set_units(&mut self, units: Units) {
+    fn set_units(&mut self, units: Units, at: SourcePos) {
+        if units != self.units && self.moved {
+            self.summary.notices.push(format!(
+                "line {}: the program changes units to {} after it has moved (G{})",
+                at.line,
+                if units == Units::Inch { "inches" } else { "mm" },
+                if units == Units::Inch { 20 } else { 21 }
+            ));
+        }
         if units != self.units {
             let k = self.units.mm() / units.mm();
             self.pos = self.pos.map(|c| c * k);
@@ -265,7 +274,7 @@ impl<'o> Interpreter<'o> {
         }
     }
 
-    fn target(&self, w: &Words, dwell_x: bool) -> [f64; 3] {
+    pub fn target(&self, w: &Words, dwell_x: bool) -> [f64; 3] {
         let mut to = self.pos;
         for (k, letter) in ['X', 'Y', 'Z'].into_iter().enumerate() {
             if dwell_x && letter == 'X' {
@@ -289,7 +298,11 @@ impl<'o> Interpreter<'o> {
         dwell_x: bool,
         block: &Block,
     ) -> Result<(), GcodeError> {
-        let to = self.target(w, dwell_x);
+        let to = if w.g(0).is_some_and(|(g, _)| g == GCode::MachineCoords) {
+            self.machine_target(w, motion)?
+        } else {
+            self.target(w, dwell_x)
+        };
         let at = w
             .g(1)
             .map(|(_, word)| word.pos)
@@ -323,6 +336,13 @@ impl<'o> Interpreter<'o> {
             },
             Motion::Arc { clockwise } => self.arc(to, clockwise, w, at)?,
         };
+        if motion == Motion::Rapid && self.valve.open_for_next_motion() && to != self.pos {
+            self.summary.warnings.push(format!(
+                "line {}: a rapid (G0) with the dispenser on lays material as a feed move \
+                 at the rapid speed ({} mm/min)",
+                at.line, self.options.rapid_mm_per_min
+            ));
+        }
         self.emit(canon, at);
         for (k, letter) in ['X', 'Y', 'Z'].into_iter().enumerate() {
             if w.get(letter).is_some() && !(dwell_x && letter == 'X') {
@@ -330,6 +350,7 @@ impl<'o> Interpreter<'o> {
             }
         }
         self.pos = to;
+        self.moved = true;
         Ok(())
     }
 
@@ -411,12 +432,12 @@ impl<'o> Interpreter<'o> {
                 ));
             }
         };
-        let k = self.units.mm();
         let feed_mm_per_min = self.feed_mm_per_min;
         if self.plane == ArcPlane::Xy {
+            let c = self.mm([centre[0], centre[1], 0.0]);
             return Ok(Canon::Arc {
                 to: self.mm(to),
-                center: [centre[0] * k, centre[1] * k],
+                center: [c[0], c[1]],
                 clockwise,
                 turns,
                 feed_mm_per_min,

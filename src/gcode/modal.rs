@@ -23,6 +23,17 @@ impl<'b> Words<'b> {
     pub fn g(&self, group: u32) -> Option<(GCode, &'b Word)> {
         self.g.iter().find(|(g, _)| g.group() == group).copied()
     }
+    /// Whether the block dwells (G4).
+    pub fn dwells(&self) -> bool {
+        matches!(self.g(0), Some((GCode::Dwell, _)))
+    }
+    /// A group-0 code that takes the block's axis words for itself (G10,
+    /// G28, G30, G92): the block then makes no motion of its mode.
+    pub fn axis_user(&self) -> Option<GCode> {
+        self.g(0)
+            .map(|(g, _)| g)
+            .filter(|g| matches!(g, GCode::SetOffsets | GCode::Home { .. } | GCode::AxisOffset(_)))
+    }
 }
 
 /// Sorts the words and checks the modal rules; refuses what the importer
@@ -47,7 +58,8 @@ pub(crate) fn sort_words<'b>(
                 let t = codes::tenths(w.value).ok_or_else(|| {
                     GcodeError::invalid(w.pos, format!("G{} is not a G code", w.text.trim()))
                 })?;
-                let g = codes::g_code(t).map_err(|c| GcodeError::refused(w.pos, c))?;
+                let g = codes::g_code(t, &options.dialect.housekeeping)
+                    .map_err(|c| GcodeError::refused(w.pos, c))?;
                 if let Some((_, other)) = words.g(g.group()) {
                     return Err(GcodeError::invalid(
                         w.pos,
@@ -87,7 +99,7 @@ pub(crate) fn sort_words<'b>(
                 }
                 words.m.push((action, m, w));
             }
-            'X' | 'Y' | 'Z' | 'I' | 'J' | 'K' | 'R' | 'F' | 'S' | 'T' | 'P' | 'Q' | 'H' => {
+            'X' | 'Y' | 'Z' | 'I' | 'J' | 'K' | 'R' | 'F' | 'S' | 'T' | 'P' | 'Q' | 'H' | 'L' => {
                 if let Some(first) = words.letters.insert(w.letter, w) {
                     return Err(GcodeError::invalid(
                         w.pos,
@@ -116,6 +128,9 @@ pub(crate) fn check_words_are_used(
     dwell_x: bool,
 ) -> Result<(), GcodeError> {
     let is_arc = matches!(motion, Some(Motion::Arc { .. }));
+    let axis_user = w.axis_user();
+    let offsets = matches!(axis_user, Some(GCode::SetOffsets));
+    let housekeeping = w.g.iter().any(|(g, _)| matches!(g, GCode::Housekeeping(_)));
     let path_control = matches!(w.g(13), Some((GCode::PathControl(610 | 640), _)));
     let m_uses_p = w.m.iter().any(|(a, m, _)| {
         matches!(a, MAction::Dispenser { uses_p: true, .. }) || (62..=65).contains(m)
@@ -123,10 +138,12 @@ pub(crate) fn check_words_are_used(
     for (letter, word) in &w.letters {
         let used = match letter {
             'X' if dwell_x => true,
-            'X' | 'Y' | 'Z' => motion.is_some(),
-            'I' | 'J' | 'K' | 'R' => is_arc,
-            'P' => dwell || is_arc || path_control || m_uses_p,
-            'Q' => path_control,
+            'X' | 'Y' | 'Z' => motion.is_some() || axis_user.is_some(),
+            'R' => is_arc || offsets,
+            'I' | 'J' | 'K' => is_arc,
+            'P' => dwell || is_arc || path_control || m_uses_p || offsets || housekeeping,
+            'Q' => path_control || housekeeping,
+            'L' => offsets,
             'H' => matches!(w.g(8), Some((GCode::ToolLength { on: true }, _))),
             _ => true,
         };
@@ -134,8 +151,9 @@ pub(crate) fn check_words_are_used(
             let users = match letter {
                 'X' | 'Y' | 'Z' => "a motion mode (G0, G1, G2, G3; G80 cancels it)",
                 'I' | 'J' | 'K' | 'R' => "an arc (G2, G3)",
-                'P' => "G4, G2/G3, G61/G64 or M62 to M65",
+                'P' => "G4, G2/G3, G10, G61/G64 or M62 to M65",
                 'Q' => "G64",
+                'L' => "G10",
                 _ => "G43",
             };
             return Err(GcodeError::invalid(

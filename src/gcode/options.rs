@@ -37,6 +37,60 @@ pub enum DwellWords {
     XSecondsPMilliseconds,
 }
 
+/// How a number without a decimal point reads (Fanuc's "decimal point
+/// input" parameter; `spec/programs.md`, Import, dialect rules).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DecimalInput {
+    /// `X383` is 383 mm, like `X383.` (LinuxCNC, grbl, Marlin; Fanuc's
+    /// "calculator" input).
+    Calculator,
+    /// `X383` is 383 least increments (0.001 mm, 0.0001 inch) and `G04 X200`
+    /// is 0.2 s; `X383.` is 383 mm. Fanuc's default.
+    Increment,
+}
+
+/// A dialect's rules that change numbers or accept extra codes: data, set
+/// from the profile's dialect (`ReadOptions::with_dialect`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DialectRules {
+    pub decimal_input: DecimalInput,
+    /// Codes that move no material, accepted and listed (`"M400"`, `"G5.1 Q1"`, `"$H"`).
+    pub housekeeping: Vec<&'static str>,
+    /// `G28` homes the machine (Marlin, grbl): the named axes, or all, go
+    /// to machine zero. Otherwise LinuxCNC's G28 with its stored position.
+    pub g28_homes: bool,
+    /// M codes that end the program besides M2 and M30 (Fanuc's `M99`).
+    pub extra_end: Vec<u32>,
+}
+
+impl DialectRules {
+    /// The rules of a dialect by its profile name; LinuxCNC's for others.
+    pub fn of(dialect: &str) -> DialectRules {
+        let mut rules = DialectRules {
+            decimal_input: DecimalInput::Calculator,
+            housekeeping: Vec::new(),
+            g28_homes: false,
+            extra_end: Vec::new(),
+        };
+        match dialect {
+            "marlin" => {
+                rules.housekeeping = vec!["M82", "M83", "M84", "M104", "M109", "M140", "M190", "M400"];
+                rules.g28_homes = true;
+            }
+            "grbl" => {
+                rules.housekeeping = vec!["$H", "$X"];
+            }
+            "fanuc" => {
+                rules.decimal_input = DecimalInput::Increment;
+                rules.housekeeping = vec!["G5.1", "G8"];
+                rules.extra_end = vec![99];
+            }
+            _ => {}
+        }
+        rules
+    }
+}
+
 /// One M code that switches the dispenser.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DispenserCode {
@@ -59,6 +113,12 @@ impl DispenserCode {
     }
 }
 
+/// Blocks executed before a program is taken to loop forever.
+pub const DEFAULT_MAX_BLOCKS: u64 = 10_000_000;
+
+/// A rapid speed for options built without a profile (mm/min).
+pub const DEFAULT_RAPID_MM_PER_MIN: f64 = 10_000.0;
+
 /// Everything the reader needs to know about the machine.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReadOptions {
@@ -79,6 +139,14 @@ pub struct ReadOptions {
     /// Largest distance (mm) between an arc and the chords it is cut into
     /// when a `Path` is made (`spec/programs.md`: 0.01 mm by default).
     pub chord_tolerance_mm: f64,
+    /// The machine's rapid speed (mm/min): a G0 with the dispenser on lays
+    /// material as a feed move at this speed.
+    pub rapid_mm_per_min: f64,
+    /// The dialect's number rules and extra codes.
+    pub dialect: DialectRules,
+    /// Blocks executed before the reader gives up on a program that never
+    /// ends (an O-word loop): 10 million by default.
+    pub max_blocks: u64,
 }
 
 /// A dispenser command string that cannot be used.
@@ -102,7 +170,16 @@ impl ReadOptions {
             block_delete: false,
             default_units: Units::Mm,
             chord_tolerance_mm: 0.01,
+            rapid_mm_per_min: DEFAULT_RAPID_MM_PER_MIN,
+            dialect: DialectRules::of("linuxcnc"),
+            max_blocks: DEFAULT_MAX_BLOCKS,
         }
+    }
+
+    /// The options with a dialect's rules (`"linuxcnc"`, `"grbl"`, `"marlin"`, `"fanuc"`).
+    pub fn with_dialect(mut self, dialect: &str) -> ReadOptions {
+        self.dialect = DialectRules::of(dialect);
+        self
     }
 
     /// Options from a profile's on and off command strings (`"M64 P0"`,
@@ -144,6 +221,17 @@ impl ReadOptions {
                     options.dispenser_off.push(code);
                 }
             }
+        }
+        // `M4` opens a dispenser on the spindle as `M3` does: LinuxCNC turns
+        // the spindle, and so the valve, on either way (spec: Import).
+        let m3 = options.dispenser_on.iter().find(|c| c.m == 3).cloned();
+        let m4_named = options.dispenser_on.iter().chain(&options.dispenser_off).any(|c| c.m == 4);
+        if let Some(m3) = m3.filter(|_| !m4_named) {
+            options.dispenser_on.push(DispenserCode {
+                m: 4,
+                command: m3.command.replacen('3', "4", 1),
+                ..m3
+            });
         }
         if options.dispenser_on.is_empty() != options.dispenser_off.is_empty() {
             return Err(OptionsError {

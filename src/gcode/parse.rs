@@ -5,9 +5,10 @@
 //! between words), `N` line numbers (decimals too), either case, blanks
 //! anywhere outside comments (LinuxCNC's rule: `G 1`, `X - 1 . 5`), explicit
 //! `+`, leading-dot numbers, `%` lines, block delete `/`, and Marlin's
-//! `*checksum`, verified when present. The constructs that the importer
-//! refuses (`#` parameters, `[` expressions, `O` words, polar `@`/`^`) are
-//! recognised here so that the error names them.
+//! `*checksum`, verified when present; LinuxCNC's parameters (`#1 = 2`,
+//! `X#<pitch>`), expressions (`X[2 * #1]`, `expr`) and O-words (`oword`);
+//! Fanuc's `:1001` program numbers, grbl's `$H`/`$X` lines. Polar `@`/`^`
+//! words are recognised here so that the error names them.
 //!
 //! The input is bytes, not `str`: a program may be in any 8-bit encoding, and
 //! any byte sequence gives either blocks or a positioned error, never a panic.
@@ -15,6 +16,8 @@
 
 use super::canon::SourcePos;
 use super::error::{Construct, GcodeError};
+use super::expr::{Expr, Reader};
+use super::oword::Control;
 use nom::bytes::complete::{take_while, take_while1};
 use nom::character::complete::one_of;
 use nom::combinator::{opt, recognize};
@@ -29,6 +32,19 @@ pub struct Word {
     /// The number exactly as written, blanks included (`"-1.50"`, `" .5"`).
     pub text: String,
     /// Where the letter stands.
+    pub pos: SourcePos,
+    /// The value as written when it is not a plain number (`#1`, `[…]`,
+    /// `SIN[…]`): `value` is then 0 until the interpreter evaluates it.
+    pub expr: Option<Box<Expr>>,
+}
+
+/// A parameter setting `#1 = …` or `#<name> = …`: it takes effect after
+/// every value of its line was read (LinuxCNC's order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assignment {
+    /// `Expr::Numbered` or `Expr::Named`.
+    pub target: Expr,
+    pub value: Expr,
     pub pos: SourcePos,
 }
 
@@ -56,14 +72,25 @@ pub struct Block {
     /// A verified Marlin checksum.
     pub checksum: Option<u8>,
     /// A Fanuc-style program number: `O<digits>` alone on its line (with
-    /// comments at most). Any other O-word is refused.
+    /// comments at most), or Fanuc's `:1001`.
     pub program_number: Option<Word>,
+    /// Parameter settings, in the order written.
+    pub assignments: Vec<Assignment>,
+    /// An O-word statement (`o100 sub`, `o<loop> while [#1 LT 3]`, ...).
+    pub control: Option<Control>,
+    /// A grbl system command (`$H`, `$X`), the whole line.
+    pub system_command: Option<String>,
 }
 
 impl Block {
     /// Whether the block holds no words (blank, comment-only or `%`).
     pub fn is_empty(&self) -> bool {
         self.words.is_empty()
+    }
+
+    /// Whether a word's value must be evaluated, or a parameter set.
+    pub fn needs_evaluation(&self) -> bool {
+        !self.assignments.is_empty() || self.words.iter().any(|w| w.expr.is_some())
     }
 }
 
@@ -134,9 +161,12 @@ pub fn parse_line(text: &[u8], line: usize) -> Result<Block, GcodeError> {
         ..Block::default()
     };
     let mut rest = skip_blanks(text);
+    // After `%`, a checksum or an O-word only blanks and comments may follow.
+    let mut closed = false;
     match rest.first() {
         Some(b'%') => {
             block.percent = true;
+            closed = true;
             rest = &rest[1..];
         }
         Some(b'/') => {
@@ -148,9 +178,23 @@ pub fn parse_line(text: &[u8], line: usize) -> Result<Block, GcodeError> {
     if let Some((after, number)) = program_number(rest, at(rest)) {
         block.program_number = Some(number);
         rest = after;
+    } else if matches!(rest.first(), Some(b'O' | b'o')) {
+        let offset = text.len() - rest.len();
+        let (control, after) = super::oword::parse(text, offset, line, &column)?;
+        block.control = Some(control);
+        rest = &text[after..];
+        closed = true;
+    } else if rest.first() == Some(&b'$') {
+        let command = String::from_utf8_lossy(rest).trim().to_uppercase();
+        if command == "$H" || command == "$X" {
+            block.system_command = Some(command);
+            return Ok(block);
+        }
+        return Err(GcodeError::refused(
+            at(rest),
+            Construct::GCode(format!("grbl system command {command}")),
+        ));
     }
-    // After `%` or a checksum only blanks and comments may follow.
-    let mut closed = block.percent;
     loop {
         rest = skip_blanks(rest);
         let Some(&c) = rest.first() else { break };
@@ -171,6 +215,8 @@ pub fn parse_line(text: &[u8], line: usize) -> Result<Block, GcodeError> {
             _ if closed => {
                 let what = if block.percent {
                     "a '%' line"
+                } else if block.control.is_some() {
+                    "an O-word statement"
                 } else {
                     "the checksum"
                 };
@@ -193,8 +239,12 @@ pub fn parse_line(text: &[u8], line: usize) -> Result<Block, GcodeError> {
                 closed = true;
                 rest = after;
             }
-            b'#' => return Err(GcodeError::refused(here, Construct::Parameter)),
-            b'[' => return Err(GcodeError::refused(here, Construct::Expression)),
+            b'#' => {
+                let offset = text.len() - rest.len();
+                let (assignment, after) = assignment(text, offset, here, &column)?;
+                block.assignments.push(assignment);
+                rest = &text[after..];
+            }
             b'@' | b'^' => {
                 let word = format!("'{}' word", c as char);
                 return Err(GcodeError::refused(here, Construct::Polar(word)));
@@ -231,7 +281,7 @@ pub fn parse_line(text: &[u8], line: usize) -> Result<Block, GcodeError> {
 /// `O` and digits followed by nothing but blanks and comments: a program
 /// number line, not a subroutine or control-flow O-word.
 fn program_number(input: &[u8], pos: SourcePos) -> Option<(&[u8], Word)> {
-    if !matches!(input.first(), Some(b'O' | b'o')) {
+    if !matches!(input.first(), Some(b'O' | b'o' | b':')) {
         return None;
     }
     let digits = input[1..].iter().take_while(|c| c.is_ascii_digit()).count();
@@ -253,6 +303,7 @@ fn program_number(input: &[u8], pos: SourcePos) -> Option<(&[u8], Word)> {
             value,
             text,
             pos,
+            expr: None,
         },
     ))
 }
@@ -280,13 +331,14 @@ fn word<'a>(
 ) -> Result<(&'a [u8], Word), GcodeError> {
     let letter = input[0].to_ascii_uppercase() as char;
     if letter == 'O' {
-        return Err(GcodeError::refused(pos, Construct::OWord));
+        return Err(GcodeError::syntax(
+            pos,
+            "an O-word must begin its block (o100 sub, o<name> call, ...)",
+        ));
     }
     let after_letter = skip_blanks(&input[1..]);
-    match after_letter.first() {
-        Some(b'#') => return Err(GcodeError::refused(at(after_letter), Construct::Parameter)),
-        Some(b'[') => return Err(GcodeError::refused(at(after_letter), Construct::Expression)),
-        _ => {}
+    if starts_expression(after_letter) {
+        return expression_word(input, letter, pos, at);
     }
     let missing = || {
         GcodeError::syntax(
@@ -318,8 +370,75 @@ fn word<'a>(
         value,
         text: String::from_utf8_lossy(text).into_owned(),
         pos,
+        expr: None,
     };
     Ok((rest, word))
+}
+
+/// Whether a word's value is more than a number: `#`, `[`, a function
+/// name, or a sign before one of these.
+fn starts_expression(value: &[u8]) -> bool {
+    let value = match value.first() {
+        Some(b'+' | b'-') => skip_blanks(&value[1..]),
+        _ => value,
+    };
+    matches!(value.first(), Some(c) if *c == b'#' || *c == b'[' || c.is_ascii_alphabetic())
+}
+
+/// A word whose value is an expression, read with `expr::Reader` from the
+/// letter on; the value is evaluated later, by the interpreter.
+fn expression_word<'a>(
+    input: &'a [u8],
+    letter: char,
+    pos: SourcePos,
+    at: &impl Fn(&[u8]) -> SourcePos,
+) -> Result<(&'a [u8], Word), GcodeError> {
+    let mut reader = Reader::new(input, 1);
+    let expr = reader.value().map_err(|e| {
+        let here = at(&input[e.offset..]);
+        GcodeError::syntax(here, format!("in the value of {letter}: {}", e.message))
+    })?;
+    let text = String::from_utf8_lossy(&input[1..reader.at]).trim().to_string();
+    let word = Word {
+        letter,
+        value: 0.0,
+        text,
+        pos,
+        expr: Some(Box::new(expr)),
+    };
+    Ok((&input[reader.at..], word))
+}
+
+/// `#target = value` from byte `offset` of `line` (at the `#`); returns it
+/// and the offset after it.
+fn assignment(
+    line: &[u8],
+    offset: usize,
+    pos: SourcePos,
+    column: &impl Fn(&[u8], usize) -> usize,
+) -> Result<(Assignment, usize), GcodeError> {
+    let fail = |e: super::expr::ReadError| {
+        let here = SourcePos {
+            line: pos.line,
+            column: column(line, e.offset),
+        };
+        GcodeError::syntax(here, format!("in a parameter setting: {}", e.message))
+    };
+    let mut reader = Reader::new(line, offset + 1);
+    let target = reader.parameter().map_err(fail)?;
+    if reader.peek() != Some(b'=') {
+        let e = super::expr::ReadError {
+            offset: reader.at,
+            message: "expected '=' after the parameter (#1 = 2.5), since a parameter \
+                      cannot stand alone"
+                .into(),
+        };
+        return Err(fail(e));
+    }
+    reader.at += 1;
+    let value = reader.value().map_err(fail)?;
+    let assignment = Assignment { target, value, pos };
+    Ok((assignment, reader.at))
 }
 
 /// A `( ... )` comment; LinuxCNC refuses a `(` inside one, and so do we.
@@ -361,12 +480,18 @@ fn checksum_digits(input: &[u8], pos: SourcePos) -> Result<(&[u8], u32), GcodeEr
 /// program end (M2, M30, the closing `%`) without reading what follows,
 /// as controllers do.
 pub fn blocks(text: &[u8]) -> impl Iterator<Item = Result<Block, GcodeError>> + '_ {
+    let text = skip_bom(text);
     let ends_with_newline = text.last() == Some(&b'\n');
     let count = text.split(|c| *c == b'\n').count() - usize::from(ends_with_newline);
     text.split(|c| *c == b'\n')
         .take(count)
         .enumerate()
         .map(|(k, line)| parse_line(line, k + 1))
+}
+
+/// The text without a UTF-8 byte-order mark (Windows Notepad writes one).
+pub fn skip_bom(text: &[u8]) -> &[u8] {
+    text.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(text)
 }
 
 /// Every line of a program as blocks; the first error stops it.

@@ -36,6 +36,9 @@ pub struct Rs274Output {
     pub units: Vec<Units>,
     /// rs274's own error, if it stopped on one (its message lines).
     pub error: Option<String>,
+    /// Whether a work or G92 offset other than zero was in force: positions
+    /// are then sums of two printed (rounded) numbers.
+    pub offsets_used: bool,
 }
 
 /// Reads rs274's canonical output text. Fails on a call that moves the
@@ -46,6 +49,10 @@ pub fn read_output(text: &str, dispenser: Rs274Dispenser) -> Result<Rs274Output,
     let mut feed = 0.0;
     let mut plane: Option<Plane> = None;
     let mut at = [0.0; 3];
+    // rs274 prints positions in program coordinates: the work and G92
+    // offsets (mm) make them machine coordinates, as `Canon` holds.
+    let mut g5x = [0.0; 3];
+    let mut g92 = [0.0; 3];
     let mut messages = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let pos = SourcePos {
@@ -74,7 +81,7 @@ pub fn read_output(text: &str, dispenser: Rs274Dispenser) -> Result<Rs274Output,
             }
             Ok(v)
         };
-        let mm = |v: &[f64]| [v[0] * unit_mm, v[1] * unit_mm, v[2] * unit_mm];
+        let mm = |v: &[f64]| [0, 1, 2].map(|i| v[i] * unit_mm + g5x[i] + g92[i]);
         let canon = match name {
             "USE_LENGTH_UNITS" => {
                 let units = if args.contains("INCHES") {
@@ -107,7 +114,7 @@ pub fn read_output(text: &str, dispenser: Rs274Dispenser) -> Result<Rs274Output,
                 to: mm(&need(3)?),
                 feed_mm_per_min: feed,
             }),
-            "ARC_FEED" => Some(arc_feed(&need(6)?, plane, unit_mm, feed, at)),
+            "ARC_FEED" => Some(arc_feed(&need(6)?, plane, unit_mm, feed, at, [0, 1, 2].map(|i| g5x[i] + g92[i]))),
             "DWELL" => Some(Canon::Dwell {
                 seconds: need(1)?[0],
             }),
@@ -138,14 +145,21 @@ pub fn read_output(text: &str, dispenser: Rs274Dispenser) -> Result<Rs274Output,
                 }
                 _ => None,
             },
-            "SET_G5X_OFFSET" | "SET_G92_OFFSET" | "SET_XY_ROTATION" => {
-                let v = numbers()?;
-                let skip = usize::from(name == "SET_G5X_OFFSET");
-                if v.iter().skip(skip).any(|x| *x != 0.0) {
-                    return Err(format!(
-                        "line {}: coordinate offsets are not read: {line}",
-                        k + 1
-                    ));
+            "SET_G5X_OFFSET" => {
+                let v = need(4)?;
+                g5x = [v[1], v[2], v[3]].map(|x| x * unit_mm);
+                out.offsets_used |= g5x != [0.0; 3];
+                None
+            }
+            "SET_G92_OFFSET" => {
+                let v = need(3)?;
+                g92 = [v[0], v[1], v[2]].map(|x| x * unit_mm);
+                out.offsets_used |= g92 != [0.0; 3];
+                None
+            }
+            "SET_XY_ROTATION" => {
+                if need(1)?[0] != 0.0 {
+                    return Err(format!("line {}: XY rotation is not read: {line}", k + 1));
                 }
                 None
             }
@@ -196,9 +210,28 @@ fn canon_call(line: &str) -> Option<(&str, &str)> {
     Some((name, args))
 }
 
-fn arc_feed(v: &[f64], plane: Option<Plane>, unit_mm: f64, feed: f64, at: [f64; 3]) -> Canon {
-    let [first_end, second_end, first_c, second_c, rotation, axis_end] =
-        [v[0], v[1], v[2], v[3], v[4], v[5]].map(|x| x * unit_mm);
+fn arc_feed(
+    v: &[f64],
+    plane: Option<Plane>,
+    unit_mm: f64,
+    feed: f64,
+    at: [f64; 3],
+    offset: [f64; 3],
+) -> Canon {
+    // The plane's axes in LinuxCNC's order, and the one across it.
+    let (first, second, across) = match plane {
+        None => (0, 1, 2),
+        Some(Plane::Xz) => (2, 0, 1),
+        Some(Plane::Yz) => (1, 2, 0),
+    };
+    let [first_end, second_end, first_c, second_c, rotation, axis_end] = [
+        v[0] * unit_mm + offset[first],
+        v[1] * unit_mm + offset[second],
+        v[2] * unit_mm + offset[first],
+        v[3] * unit_mm + offset[second],
+        v[4] * unit_mm,
+        v[5] * unit_mm + offset[across],
+    ];
     let rotation = rotation / unit_mm;
     let clockwise = rotation < 0.0;
     let turns = (rotation.abs().round() as u32).saturating_sub(1);
@@ -230,7 +263,8 @@ fn arc_feed(v: &[f64], plane: Option<Plane>, unit_mm: f64, feed: f64, at: [f64; 
 }
 
 /// Runs `rs274 -g` on `program` (with a tool table of tools 1 to 99, so that
-/// tool changes run standalone) and reads its output. `None` when `rs274`
+/// tool changes run standalone, and a fresh parameter file each time) and
+/// reads its output. `None` when `rs274`
 /// is not installed; `Some(Err)` when it could not be run or read.
 pub fn run(
     program: &std::path::Path,
@@ -282,6 +316,13 @@ fn run_once(program: &std::path::Path) -> std::io::Result<(String, bool, bool)> 
         writeln!(tools, "T{t} P{t} Z0 D0 ;")?;
     }
     tools.flush()?;
+    // The same fresh parameter file every run: LinuxCNC's defaults, all
+    // zero but the selected coordinate system 5220 = 1 (G54).
+    let mut var = tempfile::NamedTempFile::new()?;
+    for n in (5161..=5169).chain(5181..=5189).chain(5210..=5390) {
+        writeln!(var, "{n}\t{:.6}", if n == 5220 { 1.0 } else { 0.0 })?;
+    }
+    var.flush()?;
     let stdout = tempfile::NamedTempFile::new()?;
     let stderr = tempfile::NamedTempFile::new()?;
     // rs274 reads and writes its parameter file in the working folder, so
@@ -292,6 +333,8 @@ fn run_once(program: &std::path::Path) -> std::io::Result<(String, bool, bool)> 
         .current_dir(workdir.path())
         .arg("-t")
         .arg(tools.path())
+        .arg("-v")
+        .arg(var.path())
         .arg("-g")
         .arg(&program)
         .stdin(Stdio::null())
