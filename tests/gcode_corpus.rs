@@ -357,3 +357,43 @@ fn importer_reproduces_rs274_or_names_what_it_refuses_on_every_sample() {
         );
     }
 }
+
+/// Programs written for this test, one construct each (a dot array in a
+/// `repeat`, a subroutine serpentine with a pitch argument, work offsets by
+/// G10 L2/L20 and G92, `do`/`while`/`break`/`continue`/`elseif` with
+/// functions), read by us and by rs274: every canonical move, stroke and
+/// dot must agree.
+#[test]
+fn our_programs_with_each_construct_match_rs274() {
+    if !rs274::available() {
+        assert!(std::env::var_os("CI").is_none(), "rs274 is required in CI");
+        return;
+    }
+    let options = ReadOptions {
+        rapid_mm_per_min: RAPID,
+        ..ReadOptions::from_commands(&["M3"], &["M5"], false, DwellWords::PSeconds, 1.0).unwrap()
+    };
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gcode");
+    for (name, strokes, dots) in [
+        ("dot-array-repeat.ngc", 0, 12),
+        ("serpentine-sub.ngc", 1, 0),
+        ("work-offsets.ngc", 4, 0),
+        ("control-flow.ngc", 1, 2),
+    ] {
+        let file = dir.join(name);
+        let text = std::fs::read(&file).unwrap();
+        let ours = import_program(&text, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let theirs = rs274::run(&file, Rs274Dispenser::Spindle).unwrap().unwrap();
+        assert!(theirs.error.is_none(), "{name}: rs274: {:?}", theirs.error);
+        let tol = if theirs.offsets_used { 1.5e-4 } else { 0.5e-4 } + 1e-9;
+        compare_moves(&ours.moves, &theirs.moves, tol).unwrap_or_else(|e| panic!("{name}: {e}"));
+        compare(
+            &ours.dispensing,
+            &dispensing_with_rapid(&theirs.moves, RAPID),
+            tol,
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let d = &ours.dispensing;
+        assert_eq!((d.strokes.len(), d.dots.len()), (strokes, dots), "{name}");
+    }
+}

@@ -12,7 +12,8 @@
 //! runs when called, with `#1`…`#30` set to the arguments (the rest 0) and
 //! the caller's restored on return; `return [v]`/`endsub [v]` set
 //! `#<_value>` and `#<_value_returned>`; `do … while [c]` runs once before
-//! testing; `repeat [n]` runs n times; `break`/`continue` name their loop.
+//! testing; `repeat [n]` runs n times; `break`/`continue` name their
+//! `while` or `do` loop (LinuxCNC refuses them in a `repeat`).
 
 use super::canon::SourcePos;
 use super::error::{Construct, GcodeError};
@@ -425,11 +426,32 @@ impl Flow<'_> {
                 ),
             ));
         };
-        self.loops.truncate(depth + 1);
         let (keyword, start) = (self.loops[depth].keyword, self.loops[depth].start);
+        if keyword == Keyword::Do && c.keyword == Keyword::Continue {
+            // rs274 takes the closing `while` for the head of a new loop and
+            // leaves the `do` loop: not what the program says; not guessed.
+            return Err(GcodeError::invalid(
+                c.pos,
+                format!(
+                    "{} continue in a do loop: LinuxCNC leaves the loop there instead of \
+                     continuing it; write a while loop",
+                    c.label
+                ),
+            ));
+        }
+        if keyword == Keyword::Repeat {
+            return Err(GcodeError::invalid(
+                c.pos,
+                format!(
+                    "{} {} in a repeat loop: LinuxCNC breaks and continues only while and do loops",
+                    c.label,
+                    c.keyword.name().to_lowercase()
+                ),
+            ));
+        }
+        self.loops.truncate(depth + 1);
         let end = match keyword {
             Keyword::Do => Keyword::While,
-            Keyword::Repeat => Keyword::EndRepeat,
             _ => Keyword::EndWhile,
         };
         let (end_line, _) = self.find(start.max(pc), &c.label, &[end], c.pos)?;
