@@ -11,7 +11,8 @@
 //! `EQ`/`NE` compare within 0.0001, `MOD` is never negative, `ROUND` rounds
 //! half away from zero, `FIX`/`FUP` are floor and ceiling; dividing by zero,
 //! a negative number to a fractional power, `SQRT`/`LN`/`ACOS`/`ASIN` outside
-//! their domain are errors, never NaN.
+//! their domain are errors. Other arithmetic is IEEE's (an overflow is an
+//! infinity); the interpreter refuses a word whose value is not finite.
 //!
 //! The reader takes bytes with blanks allowed anywhere (LinuxCNC drops them
 //! before it reads a line) and any case.
@@ -155,12 +156,13 @@ pub fn unary(f: Func, x: f64) -> Result<f64, String> {
     };
     Ok(match f {
         Func::Abs => x.abs(),
+        // LinuxCNC's domain tests, as it writes them (a NaN passes them).
         Func::Acos => {
-            domain((-1.0..=1.0).contains(&x), "ACOS")?;
+            domain(!(x < -1.0 || x > 1.0), "ACOS")?;
             x.acos().to_degrees()
         }
         Func::Asin => {
-            domain((-1.0..=1.0).contains(&x), "ASIN")?;
+            domain(!(x < -1.0 || x > 1.0), "ASIN")?;
             x.asin().to_degrees()
         }
         Func::Cos => x.to_radians().cos(),
@@ -168,13 +170,13 @@ pub fn unary(f: Func, x: f64) -> Result<f64, String> {
         Func::Fix => x.floor(),
         Func::Fup => x.ceil(),
         Func::Ln => {
-            domain(x > 0.0, "LN")?;
+            domain(!(x <= 0.0), "LN")?;
             x.ln()
         }
         Func::Round => (x + if x < 0.0 { -0.5 } else { 0.5 }).trunc(),
         Func::Sin => x.to_radians().sin(),
         Func::Sqrt => {
-            domain(x >= 0.0, "SQRT")?;
+            domain(!(x < 0.0), "SQRT")?;
             x.sqrt()
         }
         Func::Tan => x.to_radians().tan(),
@@ -186,7 +188,7 @@ pub fn binary(op: Op, a: f64, b: f64) -> Result<f64, String> {
     let truth = |t: bool| f64::from(u8::from(t));
     Ok(match op {
         Op::Power => {
-            if a < 0.0 && b.floor() != b {
+            if a < 0.0 && b.is_finite() && b.floor() != b {
                 return Err(format!("{a} ** {b}: a negative number to a fractional power"));
             }
             a.powf(b)
