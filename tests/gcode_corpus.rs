@@ -135,10 +135,16 @@ fn compare_moves(ours: &[Move], theirs: &[Move], tol: f64) -> Result<(), String>
             (Canon::Dwell { seconds: x }, Canon::Dwell { seconds: y }) => close(*x, *y, 1e-4),
             (
                 Canon::ArcOffPlane {
-                    to: x, center: cx, clockwise: dx, ..
+                    to: x,
+                    center: cx,
+                    clockwise: dx,
+                    ..
                 },
                 Canon::ArcOffPlane {
-                    to: y, center: cy, clockwise: dy, ..
+                    to: y,
+                    center: cy,
+                    clockwise: dy,
+                    ..
                 },
             ) => close3(x, y, tol) && close3(cx, cy, tol) && dx == dy,
             _ => same_move(m, n, tol).is_ok(),
@@ -296,7 +302,11 @@ fn importer_reproduces_rs274_or_names_what_it_refuses_on_every_sample() {
                 let digits = if theirs.offsets_used { 1.5 } else { 0.5 };
                 let tol_mm = digits * 1e-4 * if inches { 25.4 } else { 1.0 } + 1e-9;
                 let same = compare_moves(&import.moves, &theirs.moves, tol_mm).and_then(|()| {
-                    compare(&import.dispensing, &dispensing_with_rapid(&theirs.moves, RAPID), tol_mm)
+                    compare(
+                        &import.dispensing,
+                        &dispensing_with_rapid(&theirs.moves, RAPID),
+                        tol_mm,
+                    )
                 });
                 match same {
                     Ok(()) => {

@@ -77,7 +77,14 @@ fn the_manuals_rules_hold() {
     assert_eq!(v("ATAN[1]/[-1]"), 135.0);
     assert_eq!(v("- [2] "), -2.0);
     assert_eq!(v("[fix[-1.5] + fup[1.2]]"), -2.0 + 2.0);
-    for bad in ["[1 / 0]", "SQRT[-1]", "LN[0]", "ACOS[2]", "[-8 ** 0.5]", "[1 MOD 0]"] {
+    for bad in [
+        "[1 / 0]",
+        "SQRT[-1]",
+        "LN[0]",
+        "ACOS[2]",
+        "[-8 ** 0.5]",
+        "[1 MOD 0]",
+    ] {
         assert!(expr::read(bad).unwrap().eval(&NoParams).is_err(), "{bad}");
     }
 }

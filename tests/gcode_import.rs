@@ -40,12 +40,19 @@ fn a_rapid_with_the_dispenser_on_lays_material_at_the_rapid_speed_and_is_a_warni
     );
     let rapid_mm_per_s = timplan::gcode::options::DEFAULT_RAPID_MM_PER_MIN / 60.0;
     let lambda = i.path.lambda_mm3_per_mm.as_ref().unwrap();
-    assert!((lambda[0][1] - 2.0 / rapid_mm_per_s).abs() < 1e-12, "{lambda:?}");
+    assert!(
+        (lambda[0][1] - 2.0 / rapid_mm_per_s).abs() < 1e-12,
+        "{lambda:?}"
+    );
     assert!((lambda[0][0] - 0.2).abs() < 1e-12);
     assert_eq!(i.dispensing.rapids_with_dispenser_on.len(), 1);
     assert_eq!(i.dispensing.rapids_with_dispenser_on[0].line, 4);
     assert_eq!(i.summary.warnings.len(), 1);
-    assert!(i.summary.warnings[0].starts_with("line 4:"), "{:?}", i.summary.warnings);
+    assert!(
+        i.summary.warnings[0].starts_with("line 4:"),
+        "{:?}",
+        i.summary.warnings
+    );
 }
 
 #[test]

@@ -206,5 +206,9 @@ fn a_lone_program_number_line_is_accepted_and_o_words_need_a_keyword() {
         assert!(err.to_string().contains(says), "{err}");
     }
     let sub = interpret(b"o100 sub\nG1 X1 F100\no100 endsub\nM2\n", &options).unwrap();
-    assert!(sub.moves.iter().all(|m| m.canon == timplan::gcode::canon::Canon::Stop));
+    assert!(
+        sub.moves
+            .iter()
+            .all(|m| m.canon == timplan::gcode::canon::Canon::Stop)
+    );
 }

@@ -132,7 +132,12 @@ fn offsets_make_machine_coordinates_and_what_canon_cannot_hold_is_refused() {
         Rs274Dispenser::Spindle,
     )
     .unwrap();
-    assert_eq!(out.moves[0].canon, Canon::Rapid { to: [12.0, 7.0, 3.0] });
+    assert_eq!(
+        out.moves[0].canon,
+        Canon::Rapid {
+            to: [12.0, 7.0, 3.0]
+        }
+    );
     assert!(out.offsets_used);
     assert!(
         read_output(

@@ -137,10 +137,22 @@ pub fn g_code(code: u32, housekeeping: &[&str]) -> Result<GCode, Construct> {
         593 => GCode::WorkOffset(9),
         530 => GCode::MachineCoords,
         100 => GCode::SetOffsets,
-        280 => GCode::Home { g30: false, store: false },
-        281 => GCode::Home { g30: false, store: true },
-        300 => GCode::Home { g30: true, store: false },
-        301 => GCode::Home { g30: true, store: true },
+        280 => GCode::Home {
+            g30: false,
+            store: false,
+        },
+        281 => GCode::Home {
+            g30: false,
+            store: true,
+        },
+        300 => GCode::Home {
+            g30: true,
+            store: false,
+        },
+        301 => GCode::Home {
+            g30: true,
+            store: true,
+        },
         920..=923 => GCode::AxisOffset(code - 920),
         610 | 611 | 640 => GCode::PathControl(code),
         50..=53 => return Err(Construct::Spline(n)),

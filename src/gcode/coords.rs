@@ -204,11 +204,7 @@ impl Interpreter<'_> {
     }
 
     /// G53: the block's target in machine coordinates (G0 and G1 only).
-    pub(super) fn machine_target(
-        &self,
-        w: &Words,
-        motion: Motion,
-    ) -> Result<[f64; 3], GcodeError> {
+    pub(super) fn machine_target(&self, w: &Words, motion: Motion) -> Result<[f64; 3], GcodeError> {
         let (_, g53) = w.g(0).expect("G53 is in the block");
         if !matches!(motion, Motion::Rapid | Motion::Line) {
             return Err(GcodeError::invalid(g53.pos, "G53 moves with G0 or G1 only"));

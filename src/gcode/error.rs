@@ -104,7 +104,10 @@ impl std::fmt::Display for Construct {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Construct::SubroutineFile(s) => {
-                write!(f, "a call of {s}, which is not defined in the program (a subroutine file)")
+                write!(
+                    f,
+                    "a call of {s}, which is not defined in the program (a subroutine file)"
+                )
             }
             Construct::Parameter(m) => write!(f, "parameter: {m}"),
             Construct::Polar(c) => write!(f, "polar coordinates ({c})"),

@@ -189,7 +189,9 @@ pub fn binary(op: Op, a: f64, b: f64) -> Result<f64, String> {
     Ok(match op {
         Op::Power => {
             if a < 0.0 && b.is_finite() && b.floor() != b {
-                return Err(format!("{a} ** {b}: a negative number to a fractional power"));
+                return Err(format!(
+                    "{a} ** {b}: a negative number to a fractional power"
+                ));
             }
             a.powf(b)
         }

@@ -18,8 +18,8 @@
 use super::canon::SourcePos;
 use super::error::{Construct, GcodeError};
 use super::interp::{Interpreter, Program};
-use super::oword::{Control, Keyword, Label};
 use super::options::{DecimalInput, ReadOptions};
+use super::oword::{Control, Keyword, Label};
 use super::parse::{parse_line, skip_bom};
 use std::collections::HashMap;
 
@@ -60,7 +60,9 @@ impl<'t> Lines<'t> {
     /// The O-word statement of line `k`, if it holds one that reads.
     fn control(&self, k: usize) -> Option<Control> {
         let line = self.get(k);
-        let first = line.iter().position(|c| !matches!(c, b' ' | b'\t' | b'/'))?;
+        let first = line
+            .iter()
+            .position(|c| !matches!(c, b' ' | b'\t' | b'/'))?;
         if !matches!(line[first], b'o' | b'O') {
             return None;
         }
@@ -210,7 +212,10 @@ impl Flow<'_> {
         let names: Vec<String> = keywords.iter().map(|k| k.name().to_lowercase()).collect();
         Err(GcodeError::invalid(
             at,
-            format!("{label} is not closed: no {label} {} follows", names.join(" or ")),
+            format!(
+                "{label} is not closed: no {label} {} follows",
+                names.join(" or ")
+            ),
         ))
     }
 

@@ -186,7 +186,9 @@ impl<'o> Interpreter<'o> {
         for (g, _) in &w.g {
             match *g {
                 GCode::Plane(p) => self.plane = p,
-                GCode::Units(u) => self.set_units(u, w.g(6).map_or_else(SourcePos::default, |(_, g)| g.pos)),
+                GCode::Units(u) => {
+                    self.set_units(u, w.g(6).map_or_else(SourcePos::default, |(_, g)| g.pos))
+                }
                 GCode::CutterCompensationOff => self.ignore("G40"),
                 GCode::ToolLength { on } => {
                     self.ignore(if on { "G43" } else { "G49" });

@@ -30,9 +30,12 @@ impl<'b> Words<'b> {
     /// A group-0 code that takes the block's axis words for itself (G10,
     /// G28, G30, G92): the block then makes no motion of its mode.
     pub fn axis_user(&self) -> Option<GCode> {
-        self.g(0)
-            .map(|(g, _)| g)
-            .filter(|g| matches!(g, GCode::SetOffsets | GCode::Home { .. } | GCode::AxisOffset(_)))
+        self.g(0).map(|(g, _)| g).filter(|g| {
+            matches!(
+                g,
+                GCode::SetOffsets | GCode::Home { .. } | GCode::AxisOffset(_)
+            )
+        })
     }
 }
 

@@ -74,7 +74,8 @@ impl DialectRules {
         };
         match dialect {
             "marlin" => {
-                rules.housekeeping = vec!["M82", "M83", "M84", "M104", "M109", "M140", "M190", "M400"];
+                rules.housekeeping =
+                    vec!["M82", "M83", "M84", "M104", "M109", "M140", "M190", "M400"];
                 rules.g28_homes = true;
             }
             "grbl" => {
@@ -225,7 +226,11 @@ impl ReadOptions {
         // `M4` opens a dispenser on the spindle as `M3` does: LinuxCNC turns
         // the spindle, and so the valve, on either way (spec: Import).
         let m3 = options.dispenser_on.iter().find(|c| c.m == 3).cloned();
-        let m4_named = options.dispenser_on.iter().chain(&options.dispenser_off).any(|c| c.m == 4);
+        let m4_named = options
+            .dispenser_on
+            .iter()
+            .chain(&options.dispenser_off)
+            .any(|c| c.m == 4);
         if let Some(m3) = m3.filter(|_| !m4_named) {
             options.dispenser_on.push(DispenserCode {
                 m: 4,

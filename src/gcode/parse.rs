@@ -398,7 +398,9 @@ fn expression_word<'a>(
         let here = at(&input[e.offset..]);
         GcodeError::syntax(here, format!("in the value of {letter}: {}", e.message))
     })?;
-    let text = String::from_utf8_lossy(&input[1..reader.at]).trim().to_string();
+    let text = String::from_utf8_lossy(&input[1..reader.at])
+        .trim()
+        .to_string();
     let word = Word {
         letter,
         value: 0.0,

@@ -64,8 +64,9 @@ impl Interpreter<'_> {
             "_imperial" => truth(self.units == Units::Inch),
             "_absolute" => truth(!self.incremental),
             "_incremental" => truth(self.incremental),
-            "_coord_system" => [540.0, 550.0, 560.0, 570.0, 580.0, 590.0, 591.0, 592.0, 593.0]
-                [self.system - 1],
+            "_coord_system" => [
+                540.0, 550.0, 560.0, 570.0, 580.0, 590.0, 591.0, 592.0, 593.0,
+            ][self.system - 1],
             "_feed" => self.feed_mm_per_min / self.units.mm(),
             "_motion_mode" => match self.motion {
                 Some(Motion::Rapid) => 0.0,

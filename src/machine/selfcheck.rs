@@ -33,6 +33,8 @@ pub fn read_options(profile: &Profile) -> Result<ReadOptions, String> {
         d.rate_mm3_per_s,
     )
     .map_err(|e| e.to_string())?;
+    options = options.with_dialect(&profile.dialect);
+    options.rapid_mm_per_min = profile.motion.rapid_feed_mm_per_min;
     // The profile declares each command's timing on its own.
     for code in &mut options.dispenser_off {
         code.timing = d.off_timing;
