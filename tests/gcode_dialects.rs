@@ -139,7 +139,7 @@ fn errors_in_expressions_and_o_words_say_where() {
             "before the program sets it",
         ),
         ("G1 X[1 + F100\n", 1, 10, "expected a number"),
-        ("o1 if [1]\nG1 X1 F100\n", 1, 1, "not closed"),
+        ("o1 if [0]\nG1 X1 F100\n", 1, 1, "not closed"),
         ("o<missing> call\n", 1, 1, "not defined in the program"),
         ("o2 endwhile\n", 1, 1, "not inside the loop"),
     ] {

@@ -158,11 +158,11 @@ pub fn unary(f: Func, x: f64) -> Result<f64, String> {
         Func::Abs => x.abs(),
         // LinuxCNC's domain tests, as it writes them (a NaN passes them).
         Func::Acos => {
-            domain(!(x < -1.0 || x > 1.0), "ACOS")?;
+            domain(x.is_nan() || (-1.0..=1.0).contains(&x), "ACOS")?;
             x.acos().to_degrees()
         }
         Func::Asin => {
-            domain(!(x < -1.0 || x > 1.0), "ASIN")?;
+            domain(x.is_nan() || (-1.0..=1.0).contains(&x), "ASIN")?;
             x.asin().to_degrees()
         }
         Func::Cos => x.to_radians().cos(),
@@ -170,13 +170,13 @@ pub fn unary(f: Func, x: f64) -> Result<f64, String> {
         Func::Fix => x.floor(),
         Func::Fup => x.ceil(),
         Func::Ln => {
-            domain(!(x <= 0.0), "LN")?;
+            domain(x.is_nan() || x > 0.0, "LN")?;
             x.ln()
         }
         Func::Round => (x + if x < 0.0 { -0.5 } else { 0.5 }).trunc(),
         Func::Sin => x.to_radians().sin(),
         Func::Sqrt => {
-            domain(!(x < 0.0), "SQRT")?;
+            domain(x.is_nan() || x >= 0.0, "SQRT")?;
             x.sqrt()
         }
         Func::Tan => x.to_radians().tan(),

@@ -196,17 +196,18 @@ impl Flow<'_> {
         keywords: &[Keyword],
         at: SourcePos,
     ) -> Result<(usize, Control), GcodeError> {
-        if let Some(k) = self.found.get(&(from, keywords[0])) {
-            if let Some(c) = self.lines.control(*k) {
-                return Ok((*k, c));
-            }
+        if let Some(k) = self.found.get(&(from, keywords[0]))
+            && let Some(c) = self.lines.control(*k)
+        {
+            return Ok((*k, c));
         }
         for k in from + 1..self.lines.len() {
-            if let Some(c) = self.lines.control(k) {
-                if c.label == *label && keywords.contains(&c.keyword) {
-                    self.found.insert((from, keywords[0]), k);
-                    return Ok((k, c));
-                }
+            if let Some(c) = self.lines.control(k)
+                && c.label == *label
+                && keywords.contains(&c.keyword)
+            {
+                self.found.insert((from, keywords[0]), k);
+                return Ok((k, c));
             }
         }
         let names: Vec<String> = keywords.iter().map(|k| k.name().to_lowercase()).collect();
