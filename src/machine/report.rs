@@ -17,11 +17,16 @@ pub struct Check {
     pub passed: bool,
     /// One line.
     pub summary: String,
-    /// One line per violation, naming where and the numbers.
+    /// One line per violation, naming where and the numbers: the first
+    /// `LISTED`, then a line that counts the rest.
     pub problems: Vec<String>,
-    /// The violations as data.
+    /// The violations as data (the first `LISTED`).
     pub details: Value,
 }
+
+/// Violations listed one by one; a program with a million gets the first
+/// ones and a count, not a million lines (issue 16).
+pub const LISTED: usize = 50;
 
 /// A check as the reports print it: a status line, then one indented line
 /// per problem.
@@ -52,8 +57,20 @@ impl Check {
             } else {
                 fail_summary
             },
-            problems: violations.iter().map(|v| v.to_string()).collect(),
-            details: serde_json::to_value(violations).unwrap_or(Value::Null),
+            problems: {
+                let mut lines: Vec<String> =
+                    violations.iter().take(LISTED).map(|v| v.to_string()).collect();
+                if violations.len() > LISTED {
+                    lines.push(format!(
+                        "… and {} more (the first {LISTED} of {} are listed)",
+                        violations.len() - LISTED,
+                        violations.len()
+                    ));
+                }
+                lines
+            },
+            details: serde_json::to_value(&violations[..violations.len().min(LISTED)])
+                .unwrap_or(Value::Null),
         }
     }
 }
@@ -182,5 +199,22 @@ impl std::fmt::Display for ExportReport {
             let failed: Vec<&str> = self.failed().map(|c| c.name).collect();
             write!(f, "no program: {} failed", failed.join(", "))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_check_lists_the_first_violations_and_counts_the_rest() {
+        let many: Vec<u32> = (0..1000).collect();
+        let check = Check::from_violations("corners", &many, "ok".into(), "1000 bad".into());
+        assert_eq!(check.problems.len(), LISTED + 1);
+        assert_eq!(check.problems[LISTED - 1], "49");
+        assert!(check.problems[LISTED].contains("950 more"), "{}", check.problems[LISTED]);
+        assert_eq!(check.details.as_array().map(Vec::len), Some(LISTED));
+        let few = Check::from_violations("corners", &many[..3], "ok".into(), "3 bad".into());
+        assert_eq!(few.problems, vec!["0", "1", "2"]);
     }
 }
