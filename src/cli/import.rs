@@ -39,6 +39,16 @@ pub fn run(args: Args) -> Result<Outcome> {
         let words: Vec<String> = s.ignored.iter().map(|(w, n)| format!("{w} ×{n}")).collect();
         eprintln!("  accepted and ignored: {}", words.join(", "));
     }
+    // Notices (a mid-program G20) and warnings (a dispensing G0), the
+    // first few of each with a count of the rest.
+    for (what, list) in [("notice", &s.notices), ("warning", &s.warnings)] {
+        for line in list.iter().take(10) {
+            eprintln!("  {what}: {line}");
+        }
+        if list.len() > 10 {
+            eprintln!("  … and {} more {what}s", list.len() - 10);
+        }
+    }
     let json = serde_json::to_string_pretty(&path.to_json_value())? + "\n";
     match &args.output {
         Some(out) => {
