@@ -304,7 +304,6 @@ fn words_without_effect_on_the_material_are_ignored_and_counted() {
             ("G40", 1),
             ("G43", 1),
             ("G49", 1),
-            ("G54", 1),
             ("G61.1", 1),
             ("G80", 1),
             ("H", 1),
@@ -359,17 +358,15 @@ fn refused_constructs_name_line_column_and_construct() {
         ("G95", 1, "feed per revolution"),
         ("G5 X1 I1 J1 P1 Q1", 1, "spline"),
         ("G16", 1, "polar coordinates"),
-        ("G10 L2 P1 X0", 1, "coordinate-system change"),
-        ("G92 X0", 1, "coordinate-system change"),
-        ("G55", 1, "coordinate-system change"),
-        ("G59.1", 1, "coordinate-system change"),
-        ("G28", 1, "coordinate-system change"),
+        ("G10 L1 P1 Z0", 1, "coordinate-system change"),
+        ("G10 L2 P1 R30", 11, "coordinate-system change"),
+        ("G52 X1", 1, "coordinate-system change"),
         ("G81 X1 Z-1 R1", 1, "canned cycle"),
         ("G12", 1, "unsupported G code"),
         ("M123", 1, "unsupported M code"),
         ("G0 A1", 4, "axis other than X, Y, Z"),
         ("G1 X1 E0.5 F1", 7, "axis other than X, Y, Z"),
-        ("L1", 1, "unknown letter"),
+        ("D1", 1, "unknown letter"),
         ("G20 F10", 5, "F with a change of units"),
         (
             "M64 P0 G1 X1 F100",
@@ -457,4 +454,35 @@ fn options_come_from_a_profiles_command_strings() {
             "{on:?} {off:?}"
         );
     }
+}
+
+#[test]
+fn work_offsets_g92_g53_and_g28_give_machine_coordinates() {
+    // Hand-computed from LinuxCNC's rules (and what rs274 prints for it).
+    let to: Vec<[f64; 3]> = canon(
+        "G21 G90\nG10 L2 P1 X10 Y5\nG0 X1 Y1\nG92 X0 Y0\nG1 X1 F100\n\
+         G10 L2 P2 X40\nG55 G0 X0 Y0\nG92.1\nG53 G0 X2 Y3\nG28.1\nG0 X7\nG28\n\
+         G10 L20 P3 X0 Y0\nG56 G0 X1 Y1\n",
+    )
+    .iter()
+    .filter_map(|c| match c {
+        Canon::Rapid { to } | Canon::Line { to, .. } => Some(*to),
+        _ => None,
+    })
+    .collect();
+    assert_eq!(
+        to,
+        vec![
+            [11.0, 6.0, 0.0],
+            [12.0, 6.0, 0.0],
+            // G92 made the head (11, 6) program (0, 0) under G54 (10, 5):
+            // a shift of (1, 1), which G55 (40, 0) keeps.
+            [40.0 + 1.0, 1.0, 0.0],
+            [2.0, 3.0, 0.0],
+            // Still G55, the shift cleared by G92.1.
+            [47.0, 3.0, 0.0],
+            [2.0, 3.0, 0.0],
+            [3.0, 4.0, 0.0],
+        ]
+    );
 }

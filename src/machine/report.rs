@@ -58,8 +58,11 @@ impl Check {
                 fail_summary
             },
             problems: {
-                let mut lines: Vec<String> =
-                    violations.iter().take(LISTED).map(|v| v.to_string()).collect();
+                let mut lines: Vec<String> = violations
+                    .iter()
+                    .take(LISTED)
+                    .map(|v| v.to_string())
+                    .collect();
                 if violations.len() > LISTED {
                     lines.push(format!(
                         "… and {} more (the first {LISTED} of {} are listed)",
@@ -212,7 +215,11 @@ mod tests {
         let check = Check::from_violations("corners", &many, "ok".into(), "1000 bad".into());
         assert_eq!(check.problems.len(), LISTED + 1);
         assert_eq!(check.problems[LISTED - 1], "49");
-        assert!(check.problems[LISTED].contains("950 more"), "{}", check.problems[LISTED]);
+        assert!(
+            check.problems[LISTED].contains("950 more"),
+            "{}",
+            check.problems[LISTED]
+        );
         assert_eq!(check.details.as_array().map(Vec::len), Some(LISTED));
         let few = Check::from_violations("corners", &many[..3], "ok".into(), "3 bad".into());
         assert_eq!(few.problems, vec!["0", "1", "2"]);
