@@ -175,7 +175,7 @@ fn a_program_is_its_lines_numbered_from_one() {
         vec![1, 2, 3, 4]
     );
     assert!(blocks[1].is_empty());
-    let e = parse_program(b"G21\nG0 X1\nG1 X#2\n").unwrap_err();
+    let e = parse_program(b"G21\nG0 X1\nG1 X1.2.3\n").unwrap_err();
     assert_eq!(e.pos, SourcePos { line: 3, column: 5 });
 }
 
