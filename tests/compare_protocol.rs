@@ -72,12 +72,9 @@ fn curve_runs_from_half_to_three_times_a0_in_steps_of_two_percent() {
     assert!((amounts[125] - 900.0).abs() < 1e-9);
 }
 
-#[test]
-fn knee_is_the_first_point_whose_efficiency_falls_below_a_quarter() {
-    // A0 = 100: steps of 2 mm³. Coverage gains 0.02, 0.02, 0.01, 0.004, …
-    // per step: η = 1, 1, 0.5, 0.2, … so the knee is point 3, at 0.45.
-    let coverages = [0.40, 0.42, 0.44, 0.45, 0.454, 0.456, 0.457];
-    let curve: Vec<CurvePoint> = coverages
+/// A curve of the given coverages at 50, 52, 54, … mm³.
+fn curve_of(coverages: &[f64]) -> Vec<CurvePoint> {
+    coverages
         .iter()
         .enumerate()
         .map(|(j, &coverage)| CurvePoint {
@@ -85,7 +82,14 @@ fn knee_is_the_first_point_whose_efficiency_falls_below_a_quarter() {
             coverage,
             overflow_ratio: None,
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn knee_is_the_first_point_whose_efficiency_falls_below_a_quarter() {
+    // A0 = 100: steps of 2 mm³. Coverage gains 0.02, 0.02, 0.01, 0.004, …
+    // per step: η = 1, 1, 0.5, 0.2, … so the knee is point 3, at 0.45.
+    let curve = curve_of(&[0.40, 0.42, 0.44, 0.45, 0.454, 0.456, 0.457]);
     let eta = efficiencies(&curve, 100.0);
     for (got, want) in eta.iter().zip([1.0, 1.0, 0.5, 0.2, 0.1, 0.05]) {
         assert!((got - want).abs() < 1e-9, "η {got} vs {want}");
@@ -109,18 +113,9 @@ fn knee_reads_the_running_maximum_and_needs_two_slow_steps_in_a_row() {
     // A dip where voids seal (0.42 → 0.41) is not saturation, and one slow
     // step (0.43 → 0.431) before a rise is no knee: the knee is where
     // two steps in a row gain less than a quarter, at cov⁺ = 0.47.
-    let coverages = [
+    let curve = curve_of(&[
         0.40, 0.42, 0.41, 0.43, 0.431, 0.45, 0.47, 0.471, 0.4715, 0.472,
-    ];
-    let curve: Vec<CurvePoint> = coverages
-        .iter()
-        .enumerate()
-        .map(|(j, &coverage)| CurvePoint {
-            amount_mm3: 50.0 + 2.0 * j as f64,
-            coverage,
-            overflow_ratio: None,
-        })
-        .collect();
+    ]);
     let eta = efficiencies(&curve, 100.0);
     for (got, want) in eta
         .iter()

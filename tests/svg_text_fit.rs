@@ -8,7 +8,7 @@
 mod common;
 mod report_support;
 
-use report_support::{Element, parse};
+use report_support::{Affine, Element, apply, compose, parse, transform};
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -30,55 +30,6 @@ fn sample(name: &str) -> String {
         .join(name)
         .display()
         .to_string()
-}
-
-type Affine = [f64; 6];
-
-fn compose(m: Affine, n: Affine) -> Affine {
-    [
-        m[0] * n[0] + m[2] * n[1],
-        m[1] * n[0] + m[3] * n[1],
-        m[0] * n[2] + m[2] * n[3],
-        m[1] * n[2] + m[3] * n[3],
-        m[0] * n[4] + m[2] * n[5] + m[4],
-        m[1] * n[4] + m[3] * n[5] + m[5],
-    ]
-}
-
-/// `translate`, `scale` and `rotate(a [cx cy])` lists.
-fn transform(text: &str) -> Affine {
-    let mut m = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0];
-    for part in text.split(')').map(str::trim).filter(|p| !p.is_empty()) {
-        let (op, args) = part.split_once('(').expect("op(args)");
-        let v: Vec<f64> = args
-            .split([' ', ','])
-            .filter(|s| !s.is_empty())
-            .map(|s| s.parse().unwrap())
-            .collect();
-        let t = match op.trim() {
-            "translate" => [1.0, 0.0, 0.0, 1.0, v[0], *v.get(1).unwrap_or(&0.0)],
-            "scale" => [v[0], 0.0, 0.0, *v.get(1).unwrap_or(&v[0]), 0.0, 0.0],
-            "rotate" => {
-                let (s, c) = v[0].to_radians().sin_cos();
-                let (cx, cy) = (*v.get(1).unwrap_or(&0.0), *v.get(2).unwrap_or(&0.0));
-                let r = [c, s, -s, c, 0.0, 0.0];
-                compose(
-                    compose([1.0, 0.0, 0.0, 1.0, cx, cy], r),
-                    [1.0, 0.0, 0.0, 1.0, -cx, -cy],
-                )
-            }
-            other => panic!("transform {other} not expected"),
-        };
-        m = compose(m, t);
-    }
-    m
-}
-
-fn apply(m: Affine, p: [f64; 2]) -> [f64; 2] {
-    [
-        m[0] * p[0] + m[2] * p[1] + m[4],
-        m[1] * p[0] + m[3] * p[1] + m[5],
-    ]
 }
 
 fn number(text: &str) -> f64 {

@@ -201,7 +201,7 @@ pub fn parse(doc: &str) -> Result<Vec<Element>, String> {
 /// An affine map `[a, b, c, d, e, f]`: `(x, y) → (a·x + c·y + e, b·x + d·y + f)`.
 pub type Affine = [f64; 6];
 
-fn compose(outer: Affine, inner: Affine) -> Affine {
+pub fn compose(outer: Affine, inner: Affine) -> Affine {
     let [a, b, c, d, e, f] = outer;
     let [a2, b2, c2, d2, e2, f2] = inner;
     [
@@ -214,7 +214,8 @@ fn compose(outer: Affine, inner: Affine) -> Affine {
     ]
 }
 
-/// Parses `translate(x y)` and `scale(sx sy)` lists (all the pictures use).
+/// Parses `translate(x y)`, `scale(sx sy)` and `rotate(a [cx cy])` lists
+/// (all the pictures use).
 pub fn transform(text: &str) -> Affine {
     let mut m = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0];
     for part in text.split(')').map(str::trim).filter(|p| !p.is_empty()) {
@@ -227,6 +228,15 @@ pub fn transform(text: &str) -> Affine {
         let t = match op.trim() {
             "translate" => [1.0, 0.0, 0.0, 1.0, v[0], *v.get(1).unwrap_or(&0.0)],
             "scale" => [v[0], 0.0, 0.0, *v.get(1).unwrap_or(&v[0]), 0.0, 0.0],
+            "rotate" => {
+                let (s, c) = v[0].to_radians().sin_cos();
+                let (cx, cy) = (*v.get(1).unwrap_or(&0.0), *v.get(2).unwrap_or(&0.0));
+                let about = |x: f64, y: f64| [1.0, 0.0, 0.0, 1.0, x, y];
+                compose(
+                    compose(about(cx, cy), [c, s, -s, c, 0.0, 0.0]),
+                    about(-cx, -cy),
+                )
+            }
             other => panic!("transform {other} not expected here"),
         };
         m = compose(m, t);
