@@ -10,6 +10,7 @@
 pub mod candidates;
 pub mod deposit;
 pub mod edt;
+pub mod hele_shaw;
 pub mod objective;
 pub mod squeeze;
 pub mod voids;
@@ -23,7 +24,7 @@ use crate::path::Path;
 use crate::product::{Grid, Masks, ObjectiveConfig, Process, Product};
 pub use deposit::Layout;
 pub use objective::Terms;
-pub use squeeze::{Checkpoint, NotSettled};
+pub use squeeze::{Checkpoint, NotSettled, Routing};
 
 /// Settings of the discretisation that a run may change (spec defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,6 +33,9 @@ pub struct ModelOptions {
     pub steps: usize,
     /// Raster refinement for initial voids (§4.3).
     pub refine: usize,
+    /// The squeeze's routing step: the heuristic (§3) or the Hele-Shaw
+    /// cross-check (`spec/hele-shaw.md`).
+    pub routing: Routing,
 }
 
 impl Default for ModelOptions {
@@ -39,6 +43,7 @@ impl Default for ModelOptions {
         ModelOptions {
             steps: 32,
             refine: 20,
+            routing: Routing::Heuristic,
         }
     }
 }
@@ -139,7 +144,11 @@ impl Model {
             layout: Layout::default(),
             v0: vec![0.0; self.grid.nx * self.grid.ny],
             footprint: Default::default(),
-            squeeze: squeeze::Squeeze::with_tables(self.grid, self.tables.clone()),
+            squeeze: squeeze::Squeeze::with_routing(
+                self.grid,
+                self.tables.clone(),
+                self.options.routing,
+            ),
             voids: Default::default(),
         }
     }

@@ -6,9 +6,16 @@
 //! with exponentially decaying weights, until the gap is settled. Air that
 //! the material encloses is a void and takes nothing.
 //!
+//! The routing step (§3 steps 4 and 5) is the one part that differs
+//! between the two models ([`Routing`]): the heuristic's nearest-front
+//! kernels, or the Hele-Shaw pressure (`spec/hele-shaw.md`,
+//! [`super::hele_shaw`]). The schedule, the full, air and void sets, the
+//! receipts and the checkpoints are this module's, shared by both.
+//!
 //! All buffers live in [`Squeeze`] and are reused between evaluations.
 
 use super::candidates::{Candidates, Kernel, PackedKernel, Tables};
+use super::hele_shaw::{Cells, Pressure};
 use crate::product::Grid;
 use std::sync::Arc;
 
@@ -39,6 +46,26 @@ pub struct Checkpoint {
     pub lost_in_squeeze_mm3: f64,
 }
 
+/// How a round routes the full cells' excess (§3 steps 4 and 5).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Routing {
+    /// `spec/model.md §3`: to the nearest candidates, decaying weights.
+    #[default]
+    Heuristic,
+    /// `spec/hele-shaw.md`: down the pressure of a Hele-Shaw flow.
+    HeleShaw,
+}
+
+impl Routing {
+    /// The name users give it (`--model`), and outputs carry.
+    pub fn name(self) -> &'static str {
+        match self {
+            Routing::Heuristic => "heuristic",
+            Routing::HeleShaw => "hele-shaw",
+        }
+    }
+}
+
 /// How much work the last squeeze did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SqueezeStats {
@@ -50,6 +77,9 @@ pub struct SqueezeStats {
     pub kernel_entries: u64,
     /// Times the air was flooded again (a new full cell was not simple).
     pub floods: u64,
+    /// Hele-Shaw routing only: pressure solves and their CG iterations.
+    pub pressure_solves: u64,
+    pub cg_iterations: u64,
 }
 
 /// Squeeze buffers for one grid.
@@ -85,6 +115,9 @@ pub struct Squeeze {
     touched: Vec<usize>,
     n_touched: usize,
     kernel: Vec<(usize, f64)>,
+    routing: Routing,
+    /// The Hele-Shaw solver's buffers (empty for the heuristic).
+    pressure: Pressure,
     lost_mm3: f64,
     /// The CPU has BMI1, BMI2 and LZCNT (see [`Squeeze::run`]). Private:
     /// `run` relies on it to call the build that needs them.
@@ -110,6 +143,11 @@ impl Squeeze {
     /// Squeeze buffers for `grid` that read candidates with `tables`
     /// (made by [`Squeeze::tables`] for the same grid).
     pub fn with_tables(grid: Grid, tables: Arc<Tables>) -> Squeeze {
+        Squeeze::with_routing(grid, tables, Routing::Heuristic)
+    }
+
+    /// [`Squeeze::with_tables`] with the given routing step.
+    pub fn with_routing(grid: Grid, tables: Arc<Tables>, routing: Routing) -> Squeeze {
         let (w, h) = (grid.nx + 2, grid.ny + 2);
         let n = w * h;
         Squeeze {
@@ -144,6 +182,11 @@ impl Squeeze {
             touched: vec![0; n + 1],
             n_touched: 0,
             kernel: Vec::with_capacity(64),
+            routing,
+            pressure: match routing {
+                Routing::Heuristic => Pressure::default(),
+                Routing::HeleShaw => Pressure::new(w, h),
+            },
             lost_mm3: 0.0,
             bit_instructions: has_bit_instructions(),
             stats: SqueezeStats::default(),
@@ -201,6 +244,9 @@ impl Squeeze {
         self.full_rows.iter_mut().for_each(|x| *x = 0);
         self.void_rows.iter_mut().for_each(|x| *x = 0);
         self.cand.clear();
+        if self.routing == Routing::HeleShaw {
+            self.pressure.reset();
+        }
         self.lost_mm3 = 0.0;
         self.sealed_cells = 0;
         self.stats = SqueezeStats::default();
@@ -239,6 +285,8 @@ impl Squeeze {
             }
             self.record(i, h_cp);
         }
+        self.stats.pressure_solves = self.pressure.stats.solves;
+        self.stats.cg_iterations = self.pressure.stats.iterations;
         Ok(())
     }
 
@@ -331,25 +379,10 @@ impl Squeeze {
             if total_excess <= SETTLED_SHARE * sum_v0 {
                 return Ok(());
             }
-            // 5. Every full cell keeps C and sends its excess, all from the
-            // state at the start of the round (sends go to `delta`).
-            let senders = std::mem::take(&mut self.senders);
-            for &p in &senders {
-                let excess = self.v[p] - capacity;
-                self.v[p] = capacity;
-                if excess > 0.0 {
-                    if round == 0 {
-                        self.route::<false>(p, excess);
-                    } else {
-                        self.route::<true>(p, excess);
-                    }
-                }
-            }
-            self.senders = senders;
-            if round == 0 {
-                // Every full cell sent, so the receivers are (nearly) all
-                // the candidates: list those rather than each receipt.
-                self.n_touched = self.cand.list(&mut self.touched);
+            // 4 and 5: the routing step, the models' one difference.
+            match self.routing {
+                Routing::Heuristic => self.send_to_nearest(round, capacity),
+                Routing::HeleShaw => self.send_by_pressure(capacity),
             }
             // Next round, step 1: cells that received material may be full.
             self.new_full.clear();
@@ -389,6 +422,46 @@ impl Squeeze {
             gap_mm: h,
             rounds: MAX_ROUNDS,
         })
+    }
+
+    /// §3 step 5: every full cell keeps C and sends its excess to the
+    /// nearest candidates, all from the state at the start of the round
+    /// (sends go to `delta`, receivers are listed in `touched`).
+    #[inline(always)]
+    fn send_to_nearest(&mut self, round: usize, capacity: f64) {
+        let senders = std::mem::take(&mut self.senders);
+        for &p in &senders {
+            let excess = self.v[p] - capacity;
+            self.v[p] = capacity;
+            if excess > 0.0 {
+                if round == 0 {
+                    self.route::<false>(p, excess);
+                } else {
+                    self.route::<true>(p, excess);
+                }
+            }
+        }
+        self.senders = senders;
+        if round == 0 {
+            // Every full cell sent, so the receivers are (nearly) all
+            // the candidates: list those rather than each receipt.
+            self.n_touched = self.cand.list(&mut self.touched);
+        }
+    }
+
+    /// `spec/hele-shaw.md`, the routing step: every full cell keeps C and
+    /// sends its pressure across each face to a receiver.
+    fn send_by_pressure(&mut self, capacity: f64) {
+        self.stats.senders += self.senders.len() as u64;
+        let cells = Cells {
+            full: &self.full,
+            void: &self.void,
+            full_cells: &self.full_cells,
+            senders: &self.senders,
+        };
+        self.n_touched =
+            self.pressure
+                .flow(&cells, &mut self.v, capacity, &mut self.delta, &mut self.touched);
     }
 
     /// Marks `cells` full and updates candidates and voids (spec §3 steps 2

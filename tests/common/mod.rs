@@ -13,9 +13,22 @@ pub fn fixtures_dir() -> PathBuf {
     }
 }
 
+/// The Hele-Shaw fixtures: `$TIMPLAN_FIXTURES_HS`, else
+/// `../shared/fixtures-hs` beside the repository.
+pub fn fixtures_hs_dir() -> PathBuf {
+    match std::env::var_os("TIMPLAN_FIXTURES_HS") {
+        Some(dir) => PathBuf::from(dir),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/fixtures-hs"),
+    }
+}
+
 /// Every fixture case (a folder with `product.toml`), sorted by name.
 pub fn fixture_cases() -> Vec<PathBuf> {
-    let dir = fixtures_dir();
+    cases_in(fixtures_dir())
+}
+
+/// Every case folder (with `product.toml`) in `dir`, sorted by name.
+pub fn cases_in(dir: PathBuf) -> Vec<PathBuf> {
     let mut cases: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("fixtures at {}: {e}", dir.display()))
         .filter_map(|e| e.ok().map(|e| e.path()))

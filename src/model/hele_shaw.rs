@@ -1,0 +1,344 @@
+//! The Hele-Shaw routing step (`spec/hele-shaw.md`, "The routing step"):
+//! a round's excess leaves the full cells down the pressure gradient of a
+//! thin-gap flow instead of going to the nearest front.
+//!
+//! The pressure solves a discrete Poisson problem on the full cells with
+//! the receivers at zero pressure. It is solved matrix-free on the padded
+//! grid's flat buffers: every vector is zero outside the full cells, so the
+//! operator is one 5-point stencil over the rows that hold full cells,
+//! which the compiler vectorises. Conjugate gradient, Jacobi-preconditioned
+//! (the diagonal is the count of open faces, 1 to 4), warm-started from the
+//! previous round's pressure scaled to this round's excess (successive
+//! rounds have nearly the same shape and an excess that falls
+//! geometrically). The buffers live here and are reused: no allocation per
+//! round.
+
+/// Relative residual the pressure is solved to (spec: `1e-13·‖b‖`).
+const TOLERANCE: f64 = 1e-13;
+
+/// What the pressure solves of the last squeeze cost.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolveStats {
+    pub solves: u64,
+    pub iterations: u64,
+}
+
+/// The pressure solver's buffers for one padded grid.
+#[derive(Debug, Clone, Default)]
+pub struct Pressure {
+    w: usize,
+    /// The pressure of the last round (the warm start), zero outside `F`.
+    phi: Vec<f64>,
+    /// Excess per full cell, zero elsewhere.
+    b: Vec<f64>,
+    r: Vec<f64>,
+    z: Vec<f64>,
+    d: Vec<f64>,
+    q: Vec<f64>,
+    /// Faces of a full cell to full cells or receivers (the diagonal), and
+    /// 1.0 on full cells (the stencil's mask); both zero elsewhere.
+    open_faces: Vec<f64>,
+    inv_open_faces: Vec<f64>,
+    mask: Vec<f64>,
+    /// Void cells that take material this round (spec rule 2).
+    yielding: Vec<bool>,
+    /// Flags and stack of the component search of rule 2.
+    seen: Vec<bool>,
+    stack: Vec<usize>,
+    component: Vec<usize>,
+    listed: Vec<bool>,
+    /// Total excess of the last warm start (to scale it to the next).
+    last_excess: f64,
+    /// Rows `[lo, hi)` (as cell indices) that have held full cells since
+    /// the last reset; every buffer is zero outside them.
+    lo: usize,
+    hi: usize,
+    pub stats: SolveStats,
+}
+
+/// The cell sets of the round, as the squeeze holds them (padded grid).
+pub struct Cells<'a> {
+    pub full: &'a [bool],
+    pub void: &'a [bool],
+    pub full_cells: &'a [usize],
+    /// The full cells with excess (`V > C`).
+    pub senders: &'a [usize],
+}
+
+impl Pressure {
+    /// Buffers for a padded grid `w × h`.
+    pub fn new(w: usize, h: usize) -> Pressure {
+        let n = w * h;
+        Pressure {
+            w,
+            phi: vec![0.0; n],
+            b: vec![0.0; n],
+            r: vec![0.0; n],
+            z: vec![0.0; n],
+            d: vec![0.0; n],
+            q: vec![0.0; n],
+            open_faces: vec![0.0; n],
+            inv_open_faces: vec![0.0; n],
+            mask: vec![0.0; n],
+            yielding: vec![false; n],
+            seen: vec![false; n],
+            stack: Vec::with_capacity(n),
+            component: Vec::with_capacity(n),
+            listed: vec![false; n],
+            last_excess: 0.0,
+            lo: n,
+            hi: 0,
+            stats: SolveStats::default(),
+        }
+    }
+
+    /// Forgets the warm start: a squeeze depends only on its own input.
+    pub fn reset(&mut self) {
+        let (lo, hi) = (self.lo, self.hi);
+        if lo < hi {
+            for buf in [
+                &mut self.phi,
+                &mut self.b,
+                &mut self.r,
+                &mut self.z,
+                &mut self.d,
+                &mut self.q,
+                &mut self.open_faces,
+                &mut self.inv_open_faces,
+                &mut self.mask,
+            ] {
+                buf[lo..hi].iter_mut().for_each(|x| *x = 0.0);
+            }
+        }
+        self.lo = self.phi.len();
+        self.hi = 0;
+        self.last_excess = 0.0;
+        self.stats = SolveStats::default();
+    }
+
+    /// One round's steps 1–4 of the spec: sets every sender to `capacity`,
+    /// solves the pressure, and adds each full cell's pressure to `delta`
+    /// of each neighbouring receiver, listing every receiver once in
+    /// `touched`. Returns the number listed.
+    pub fn flow(
+        &mut self,
+        cells: &Cells,
+        v: &mut [f64],
+        capacity: f64,
+        delta: &mut [f64],
+        touched: &mut [usize],
+    ) -> usize {
+        let w = self.w;
+        if cells.full_cells.is_empty() {
+            return 0;
+        }
+        // The rows that hold full cells (full cells are interior, so the
+        // stencil's p ± w stays inside the padded grid).
+        let (mut y_lo, mut y_hi) = (usize::MAX, 0);
+        for &p in cells.full_cells {
+            let y = p / w;
+            y_lo = y_lo.min(y);
+            y_hi = y_hi.max(y);
+        }
+        self.lo = self.lo.min(y_lo * w);
+        self.hi = self.hi.max((y_hi + 1) * w);
+        let (lo, hi) = (self.lo, self.hi);
+        for p in lo..hi {
+            self.b[p] = 0.0;
+            self.mask[p] = 0.0;
+            self.open_faces[p] = 0.0;
+            self.inv_open_faces[p] = 0.0;
+        }
+        let mut excess = 0.0;
+        for &p in cells.senders {
+            let e = v[p] - capacity;
+            v[p] = capacity;
+            self.b[p] = e;
+            excess += e;
+        }
+        self.mark_yielding_voids(cells);
+        let receiver = |q: usize, yielding: &[bool]| {
+            !cells.full[q] && (!cells.void[q] || yielding[q])
+        };
+        for &p in cells.full_cells {
+            self.mask[p] = 1.0;
+            let faces = [p - 1, p + 1, p - w, p + w]
+                .into_iter()
+                .filter(|&q| cells.full[q] || receiver(q, &self.yielding))
+                .count() as f64;
+            self.open_faces[p] = faces;
+            self.inv_open_faces[p] = 1.0 / faces;
+        }
+        // Warm start: last round's pressure, zero where a cell is no longer
+        // full, scaled to this round's excess.
+        let scale = if self.last_excess > 0.0 {
+            excess / self.last_excess
+        } else {
+            0.0
+        };
+        for p in lo..hi {
+            self.phi[p] *= scale * self.mask[p];
+        }
+        self.last_excess = excess;
+        self.solve(lo, hi);
+        // Step 4: the flux across each face to a receiver is the sender's
+        // pressure (the receiver's is 0).
+        let mut n = 0;
+        for &p in cells.full_cells {
+            let phi = self.phi[p];
+            for q in [p - 1, p + 1, p - w, p + w] {
+                if receiver(q, &self.yielding) {
+                    if !self.listed[q] {
+                        self.listed[q] = true;
+                        touched[n] = q;
+                        n += 1;
+                    }
+                    delta[q] += phi;
+                }
+            }
+        }
+        for &q in &touched[..n] {
+            self.listed[q] = false;
+        }
+        for &p in &self.component {
+            self.yielding[p] = false;
+        }
+        self.component.clear();
+        n
+    }
+
+    /// Spec rule 2, "no outlet, air yields": a component of full cells
+    /// with no receiver among its 4-neighbours (voids all round) makes its
+    /// neighbouring voids receivers for this round. `component` keeps the
+    /// yielding cells to clear them after the round.
+    fn mark_yielding_voids(&mut self, cells: &Cells) {
+        let w = self.w;
+        let open = |q: usize| !cells.full[q] && !cells.void[q];
+        // Only a full cell next to a void can be in such a component.
+        let next_to_void = |p: usize| [p - 1, p + 1, p - w, p + w].iter().any(|&q| cells.void[q]);
+        if !cells.full_cells.iter().any(|&p| next_to_void(p)) {
+            return;
+        }
+        let mut yielding = std::mem::take(&mut self.component);
+        yielding.clear();
+        for &start in cells.full_cells {
+            if self.seen[start] || !next_to_void(start) {
+                continue;
+            }
+            // One component by a flood; `stack` keeps its cells to read
+            // them again.
+            self.stack.clear();
+            self.stack.push(start);
+            self.seen[start] = true;
+            let (mut k, mut outlet) = (0, false);
+            while k < self.stack.len() {
+                let p = self.stack[k];
+                k += 1;
+                for q in [p - 1, p + 1, p - w, p + w] {
+                    outlet |= open(q);
+                    if cells.full[q] && !self.seen[q] {
+                        self.seen[q] = true;
+                        self.stack.push(q);
+                    }
+                }
+            }
+            if !outlet {
+                for &p in &self.stack {
+                    for q in [p - 1, p + 1, p - w, p + w] {
+                        if cells.void[q] && !self.yielding[q] {
+                            self.yielding[q] = true;
+                            yielding.push(q);
+                        }
+                    }
+                }
+            }
+        }
+        // `seen` back to all false: every full cell reached was flagged.
+        for &p in cells.full_cells {
+            self.seen[p] = false;
+        }
+        self.component = yielding;
+    }
+
+    /// Preconditioned conjugate gradient on rows `[lo, hi)`, from `phi`,
+    /// to `‖b − Aφ‖ ≤ TOLERANCE·‖b‖` (the recursively updated residual,
+    /// as SciPy's `cg` tests it).
+    fn solve(&mut self, lo: usize, hi: usize) {
+        self.stats.solves += 1;
+        let w = self.w;
+        let b_norm2 = dot(&self.b[lo..hi], &self.b[lo..hi]);
+        let tol2 = TOLERANCE * TOLERANCE * b_norm2;
+        // r = b − Aφ, z = M⁻¹r, d = z.
+        apply(w, lo, hi, &self.open_faces, &self.mask, &self.phi, &mut self.q);
+        for p in lo..hi {
+            self.r[p] = self.b[p] - self.q[p];
+            self.z[p] = self.r[p] * self.inv_open_faces[p];
+            self.d[p] = self.z[p];
+        }
+        let mut rz = dot(&self.r[lo..hi], &self.z[lo..hi]);
+        let mut rr = dot(&self.r[lo..hi], &self.r[lo..hi]);
+        // Far more than CG needs in exact arithmetic (one per unknown).
+        let max_iterations = 4 * (hi - lo) + 100;
+        let mut iterations = 0;
+        while rr > tol2 && iterations < max_iterations {
+            iterations += 1;
+            apply(w, lo, hi, &self.open_faces, &self.mask, &self.d, &mut self.q);
+            let dq = dot(&self.d[lo..hi], &self.q[lo..hi]);
+            if dq <= 0.0 {
+                break; // d = 0: nothing left to reduce
+            }
+            let alpha = rz / dq;
+            let (phi, r, z) = (&mut self.phi[lo..hi], &mut self.r[lo..hi], &mut self.z[lo..hi]);
+            let (d, q, m) = (&self.d[lo..hi], &self.q[lo..hi], &self.inv_open_faces[lo..hi]);
+            for i in 0..phi.len() {
+                phi[i] += alpha * d[i];
+                r[i] -= alpha * q[i];
+                z[i] = r[i] * m[i];
+            }
+            rr = dot(r, r);
+            let rz_next = dot(r, z);
+            let beta = rz_next / rz;
+            rz = rz_next;
+            let d = &mut self.d[lo..hi];
+            for i in 0..d.len() {
+                d[i] = z[i] + beta * d[i];
+            }
+        }
+        self.stats.iterations += iterations as u64;
+    }
+}
+
+/// `y = A x` on rows `[lo, hi)`: `open_faces·x − mask·(sum of the four
+/// neighbours)`, which is the spec's operator because `x` is zero outside
+/// the full cells.
+#[inline]
+fn apply(w: usize, lo: usize, hi: usize, faces: &[f64], mask: &[f64], x: &[f64], y: &mut [f64]) {
+    let n = hi - lo;
+    let (left, right) = (&x[lo - 1..hi - 1], &x[lo + 1..hi + 1]);
+    let (below, above) = (&x[lo - w..hi - w], &x[lo + w..hi + w]);
+    let (centre, faces, mask, y) = (&x[lo..hi], &faces[lo..hi], &mask[lo..hi], &mut y[lo..hi]);
+    for i in 0..n {
+        let around = (left[i] + right[i]) + (below[i] + above[i]);
+        y[i] = faces[i] * centre[i] - mask[i] * around;
+    }
+}
+
+/// `a · b` in four interleaved sums (a fixed order: the same bits on
+/// every run), so that it vectorises.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            s[k] += x[k] * y[k];
+        }
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
+}
