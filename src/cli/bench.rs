@@ -1,11 +1,12 @@
-//! `timplan bench PRODUCT PATH [--evals N] [--json]`: the full objective N
+//! `timplan bench PRODUCT PATH [--evals N] [--json] [--model M]`: the full objective N
 //! times on one thread, buffers reused, as the optimizer calls it.
 
+use super::model_choice::ModelChoice;
 use super::{Outcome, inputs};
 use anyhow::Result;
 use std::path::PathBuf;
 use std::time::Instant;
-use timplan::model::{Model, ModelOptions};
+use timplan::model::Model;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -16,12 +17,15 @@ pub struct Args {
     evals: u64,
     #[arg(long)]
     json: bool,
+    /// The squeeze model: the heuristic, or the Hele-Shaw cross-check.
+    #[arg(long, value_enum, default_value_t)]
+    model: ModelChoice,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
     let product = inputs::product(&args.product)?;
     let path = inputs::path(&args.path)?;
-    let model = Model::new(&product, ModelOptions::default());
+    let model = Model::new(&product, args.model.options());
     let mut ws = model.workspace();
     let first = model.evaluate(&path, &mut ws)?; // warm-up, and the value every run must repeat
     let cpu_start = timplan::clock::thread_cpu_seconds();
@@ -39,11 +43,11 @@ pub fn run(args: Args) -> Result<Outcome> {
     let cpu = cpu_start.and_then(|a| timplan::clock::thread_cpu_seconds().map(|b| b - a));
     let cpu_us_per_eval = cpu.map(|c| c * 1e6 / args.evals as f64);
     let st = ws.squeeze.stats;
-    let work = serde_json::json!({"gaps": st.gaps, "rounds": st.rounds, "senders": st.senders, "first_round_senders": st.first_round_senders, "kernel_entries": st.kernel_entries, "floods": st.floods});
+    let work = serde_json::json!({"gaps": st.gaps, "rounds": st.rounds, "senders": st.senders, "first_round_senders": st.first_round_senders, "kernel_entries": st.kernel_entries, "floods": st.floods, "pressure_solves": st.pressure_solves, "cg_iterations": st.cg_iterations});
     if args.json {
         println!(
             "{}",
-            serde_json::json!({"evals": args.evals, "seconds": seconds, "us_per_eval": us_per_eval, "cpu_us_per_eval": cpu_us_per_eval, "work_per_eval": work})
+            serde_json::json!({"model": args.model.routing().name(), "evals": args.evals, "seconds": seconds, "us_per_eval": us_per_eval, "cpu_us_per_eval": cpu_us_per_eval, "work_per_eval": work})
         );
     } else {
         println!(

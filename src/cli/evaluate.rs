@@ -1,5 +1,6 @@
-//! `timplan evaluate PRODUCT PATH [--json] [--steps N]`.
+//! `timplan evaluate PRODUCT PATH [--json] [--steps N] [--model M]`.
 
+use super::model_choice::ModelChoice;
 use super::{Outcome, inputs};
 use anyhow::Result;
 use std::path::PathBuf;
@@ -20,6 +21,9 @@ pub struct Args {
     /// Geometric squeeze steps per checkpoint.
     #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     steps: u32,
+    /// The squeeze model: the heuristic, or the Hele-Shaw cross-check.
+    #[arg(long, value_enum, default_value_t)]
+    model: ModelChoice,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
@@ -28,15 +32,21 @@ pub fn run(args: Args) -> Result<Outcome> {
     let path = inputs::path_or_program(&args.path, profile.as_ref())?;
     let options = ModelOptions {
         steps: args.steps as usize,
-        ..ModelOptions::default()
+        ..args.model.options()
     };
     let model = Model::new(&product, options);
     let mut ws = model.workspace();
     let eval = model.evaluate(&path, &mut ws)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&evaluation_json(&eval))?);
+        let mut json = evaluation_json(&eval);
+        json["model"] = options.routing.name().into();
+        println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
-        print!("{}", evaluation_text(&product.name, &eval));
+        let name = match args.model {
+            ModelChoice::Heuristic => product.name.clone(),
+            ModelChoice::HeleShaw => format!("{}, Hele-Shaw model", product.name),
+        };
+        print!("{}", evaluation_text(&name, &eval));
     }
     Ok(Outcome::Ok)
 }

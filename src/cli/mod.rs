@@ -9,6 +9,7 @@ mod evaluate;
 mod export;
 mod import;
 mod inputs;
+mod model_choice;
 mod optimize;
 mod picture;
 mod render;

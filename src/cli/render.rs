@@ -2,11 +2,12 @@
 //! looks at: target areas, path, initial deposit, the compressed coverage
 //! at each checkpoint with its voids, and the key metrics.
 
+use super::model_choice::ModelChoice;
 use super::{Outcome, inputs, picture};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 use timplan::fsio;
-use timplan::model::{Model, ModelOptions};
+use timplan::model::Model;
 use timplan::report;
 
 #[derive(clap::Args)]
@@ -25,6 +26,9 @@ pub struct Args {
     /// Replace an existing output file.
     #[arg(long)]
     force: bool,
+    /// The squeeze model: the heuristic, or the Hele-Shaw cross-check.
+    #[arg(long, value_enum, default_value_t)]
+    model: ModelChoice,
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
@@ -38,7 +42,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let mut inputs_given = vec![args.product.as_path()];
     inputs_given.extend(args.path.as_deref());
     fsio::ensure_not_input(&args.output, &inputs_given)?;
-    let model = Model::new(&product, ModelOptions::default());
+    let model = Model::new(&product, args.model.options());
     let mut ws = model.workspace();
     let svg = match &path {
         Some(path) => {
