@@ -342,3 +342,100 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     }
     (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Cells, Pressure};
+
+    /// Random full sets on a 30 × 20 grid padded to 32 × 22, some with
+    /// full islands inside voids (spec rule 2): in every round the flux
+    /// sent equals the excess (the discrete divergence theorem, to the
+    /// solver's residual), every full cell is left at C, and only
+    /// receivers receive.
+    #[test]
+    fn the_flux_sent_equals_the_excess_every_round() {
+        let (w, h) = (32, 22);
+        let n = w * h;
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut pressure = Pressure::new(w, h);
+        let mut islands = 0;
+        for case in 0..200 {
+            let interior = |p: usize| {
+                let (x, y) = (p % w, p / w);
+                x >= 1 && y >= 1 && x + 1 < w && y + 1 < h
+            };
+            let mut full = vec![false; n];
+            let mut void = vec![false; n];
+            for p in 0..n {
+                if interior(p) {
+                    full[p] = next() % 4 < 2;
+                }
+            }
+            let mut island = None;
+            if case % 2 == 0 {
+                // A full wall (5 × 5 border) round voids round a full
+                // centre: the centre has no outlet, its voids yield.
+                let (cx, cy) = (3 + (next() % 24) as usize, 3 + (next() % 14) as usize);
+                for dy in 0..5 {
+                    for dx in 0..5 {
+                        let p = (cy + dy - 2) * w + cx + dx - 2;
+                        let wall = dx == 0 || dy == 0 || dx == 4 || dy == 4;
+                        full[p] = wall || (dx == 2 && dy == 2);
+                        void[p] = !full[p];
+                    }
+                }
+                island = Some(cy * w + cx);
+                islands += 1;
+            }
+            let full_cells: Vec<usize> = (0..n).filter(|&p| full[p]).collect();
+            let senders: Vec<usize> = full_cells.iter().copied().filter(|_| next() % 3 > 0).collect();
+            let capacity = 0.3;
+            let mut v = vec![0.0; n];
+            let mut excess = 0.0;
+            for &p in &full_cells {
+                v[p] = capacity;
+            }
+            for &p in &senders {
+                let e = 0.01 + (next() % 1000) as f64 * 1e-4;
+                v[p] += e;
+                excess += e;
+            }
+            let cells = Cells {
+                full: &full,
+                void: &void,
+                full_cells: &full_cells,
+                senders: &senders,
+            };
+            let mut delta = vec![0.0; n];
+            let mut touched = vec![0; n + 1];
+            let listed = pressure.flow(&cells, &mut v, capacity, &mut delta, &mut touched);
+            let sent: f64 = touched[..listed].iter().map(|&q| delta[q]).sum();
+            assert!(
+                (sent - excess).abs() <= 1e-12 * excess,
+                "case {case}: sent {sent}, excess {excess}"
+            );
+            assert!(full_cells.iter().all(|&p| v[p] == capacity));
+            for p in 0..n {
+                if delta[p] != 0.0 {
+                    assert!(!full[p], "case {case}: full cell {p} received");
+                    assert!(touched[..listed].contains(&p), "case {case}: {p} not listed");
+                }
+            }
+            if let Some(c) = island {
+                let yielded = [c - 1, c + 1, c - w, c + w].map(|q| delta[q]);
+                let sent_by_island = v[c] == capacity && senders.contains(&c);
+                assert!(!sent_by_island || yielded.iter().all(|&d| d > 0.0), "case {case}: {yielded:?}");
+                // The voids beside the wall are walls to it: the wall's
+                // component has outlets, so they get nothing.
+                assert!([c - w - 1, c - w + 1, c + w - 1, c + w + 1].iter().all(|&q| delta[q] == 0.0));
+            }
+        }
+        assert!(islands > 50);
+    }
+}
