@@ -54,6 +54,8 @@ pub struct Pressure {
     lo: usize,
     hi: usize,
     pub stats: SolveStats,
+    /// The CPU has AVX2 (see [`Pressure::solve`]).
+    avx2: bool,
 }
 
 /// The cell sets of the round, as the squeeze holds them (padded grid).
@@ -89,6 +91,7 @@ impl Pressure {
             lo: n,
             hi: 0,
             stats: SolveStats::default(),
+            avx2: has_avx2(),
         }
     }
 
@@ -264,6 +267,25 @@ impl Pressure {
     /// to `‖b − Aφ‖ ≤ TOLERANCE·‖b‖` (the recursively updated residual,
     /// as SciPy's `cg` tests it).
     fn solve(&mut self, lo: usize, hi: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: the CPU has AVX2 (`avx2`, detected at construction).
+            return unsafe { self.solve_avx2(lo, hi) };
+        }
+        self.solve_on_any_cpu(lo, hi)
+    }
+
+    /// [`Pressure::solve`] compiled for AVX2: four lanes a vector instead
+    /// of two. The same additions and products in the same order (no fused
+    /// multiply-add), so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn solve_avx2(&mut self, lo: usize, hi: usize) {
+        self.solve_on_any_cpu(lo, hi)
+    }
+
+    #[inline(always)]
+    fn solve_on_any_cpu(&mut self, lo: usize, hi: usize) {
         self.stats.solves += 1;
         let w = self.w;
         let b_norm2 = dot(&self.b[lo..hi], &self.b[lo..hi]);
@@ -308,10 +330,20 @@ impl Pressure {
     }
 }
 
+/// Whether [`Pressure::solve`] may use AVX2.
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
 /// `y = A x` on rows `[lo, hi)`: `open_faces·x − mask·(sum of the four
 /// neighbours)`, which is the spec's operator because `x` is zero outside
 /// the full cells.
-#[inline]
+#[inline(always)]
 fn apply(w: usize, lo: usize, hi: usize, faces: &[f64], mask: &[f64], x: &[f64], y: &mut [f64]) {
     let n = hi - lo;
     let (left, right) = (&x[lo - 1..hi - 1], &x[lo + 1..hi + 1]);
@@ -325,7 +357,7 @@ fn apply(w: usize, lo: usize, hi: usize, faces: &[f64], mask: &[f64], x: &[f64],
 
 /// `a · b` in four interleaved sums (a fixed order: the same bits on
 /// every run), so that it vectorises.
-#[inline]
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut s = [0.0; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -437,5 +469,41 @@ mod tests {
             }
         }
         assert!(islands > 50);
+    }
+}
+
+#[cfg(test)]
+mod builds {
+    use super::{Cells, Pressure};
+
+    /// The solve compiled for AVX2 gives the same bits as the one for any
+    /// CPU (where the CPU has AVX2): a disc of full cells, excess at its rim.
+    #[test]
+    fn both_builds_of_the_solve_agree() {
+        if !super::has_avx2() {
+            return;
+        }
+        let (w, h) = (41, 37);
+        let n = w * h;
+        let full: Vec<bool> = (0..n)
+            .map(|p| {
+                let (x, y) = ((p % w) as f64 - 20.0, (p / w) as f64 - 18.0);
+                x.hypot(y) < 15.0
+            })
+            .collect();
+        let void = vec![false; n];
+        let full_cells: Vec<usize> = (0..n).filter(|&p| full[p]).collect();
+        let senders: Vec<usize> = full_cells.iter().copied().filter(|p| p % 3 == 0).collect();
+        let runs = [true, false].map(|avx2| {
+            let mut pressure = Pressure::new(w, h);
+            pressure.avx2 = avx2;
+            let mut v: Vec<f64> = (0..n).map(|p| if full[p] { 0.3 + (p % 7) as f64 * 1e-3 } else { 0.0 }).collect();
+            let (mut delta, mut touched) = (vec![0.0; n], vec![0; n + 1]);
+            let cells = Cells { full: &full, void: &void, full_cells: &full_cells, senders: &senders };
+            pressure.flow(&cells, &mut v, 0.3, &mut delta, &mut touched);
+            (delta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), pressure.stats)
+        });
+        assert!(runs[0].1.iterations > 10);
+        assert_eq!(runs[0], runs[1]);
     }
 }
