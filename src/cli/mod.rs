@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 mod bench;
 mod compare;
+mod crosscheck;
 mod evaluate;
 mod export;
 mod import;
@@ -44,6 +45,8 @@ enum Command {
     Optimize(optimize::Args),
     /// An expert path against an optimized one at equal coverage (the paper's Table 4).
     Compare(compare::Args),
+    /// The path under both models, heuristic and Hele-Shaw (spec/hele-shaw.md).
+    Crosscheck(crosscheck::Args),
     /// The appendix hyper-parameter study, shardable (spec/optimizer.md, "Study").
     Study(study::Args),
     /// The shards' study folders as one study.
@@ -67,6 +70,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Optimize(a) => optimize::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Crosscheck(a) => crosscheck::run(a),
         Command::Study(a) => study::run(a),
         Command::StudyMerge(a) => study::run_merge(a),
     };

@@ -8,6 +8,7 @@
 //! model never reads files and never prints.
 
 pub mod candidates;
+pub mod crosscheck;
 pub mod deposit;
 pub mod edt;
 pub mod hele_shaw;
