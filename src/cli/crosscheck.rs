@@ -11,7 +11,9 @@ use anyhow::{Context, Result};
 use std::path::PathBuf;
 use timplan::fsio;
 use timplan::model::crosscheck::Crosscheck;
-use timplan::model::{MODEL_VERSION, Model};
+use timplan::model::{Evaluation, MODEL_VERSION, Model, Workspace};
+use timplan::path::Path;
+use timplan::product::Product;
 use timplan::report::{self, CheckpointView};
 
 #[derive(clap::Args)]
@@ -41,27 +43,18 @@ pub fn run(args: Args) -> Result<Outcome> {
     if let Some(out) = &args.output {
         fsio::ensure_not_input(out, &[args.product.as_path(), args.path.as_path()])?;
     }
-    let heuristic = Model::new(&product, ModelChoice::Heuristic.options());
-    let hele_shaw = Model::new(&product, ModelChoice::HeleShaw.options());
-    let (mut h_ws, mut s_ws) = (heuristic.workspace(), hele_shaw.workspace());
-    let h = heuristic.evaluate(&path, &mut h_ws)?;
-    let s = hele_shaw.evaluate(&path, &mut s_ws)?;
-    let check = Crosscheck::new(&h, &h_ws, &s, &s_ws);
+    let both = Both::evaluate(&product, &path)?;
+    let (heuristic, h_ws, s_ws) = (&both.heuristic, &both.h_ws, &both.s_ws);
+    let (h, s, check) = (both.h, both.s, both.check.clone());
     if args.json {
-        let json = serde_json::json!({
-            "model_version": MODEL_VERSION,
-            "verdict": if check.agree { "agree" } else { "differ" },
-            "differences": check.differences,
-            "checkpoints": check.checkpoints,
-            "heuristic": evaluation_json(&h),
-            "hele_shaw": evaluation_json(&s),
-        });
+        let mut json = both.json();
+        json["model_version"] = MODEL_VERSION.into();
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         print!("{}", text(&product.name, &check, &h, &s));
     }
     if let Some(out) = &args.output {
-        let mut scene = picture::scene(&product, &heuristic, Some((&path, &h_ws, &h)));
+        let mut scene = picture::scene(&product, heuristic, Some((&path, h_ws, &h)));
         let title = format!(
             "{}: heuristic, then Hele-Shaw, then where they differ (per gap)",
             product.name
@@ -110,10 +103,68 @@ pub fn run(args: Args) -> Result<Outcome> {
     })
 }
 
+/// One path under both models, with their grids.
+pub struct Both {
+    pub heuristic: Model,
+    pub h_ws: Workspace,
+    pub s_ws: Workspace,
+    pub h: Evaluation,
+    pub s: Evaluation,
+    pub check: Crosscheck,
+}
+
+impl Both {
+    pub fn evaluate(product: &Product, path: &Path) -> Result<Both> {
+        let heuristic = Model::new(product, ModelChoice::Heuristic.options());
+        let hele_shaw = Model::new(product, ModelChoice::HeleShaw.options());
+        let (mut h_ws, mut s_ws) = (heuristic.workspace(), hele_shaw.workspace());
+        let h = heuristic.evaluate(path, &mut h_ws)?;
+        let s = hele_shaw.evaluate(path, &mut s_ws)?;
+        let check = Crosscheck::new(&h, &h_ws, &s, &s_ws);
+        Ok(Both {
+            heuristic,
+            h_ws,
+            s_ws,
+            h,
+            s,
+            check,
+        })
+    }
+
+    /// The one-line summary `optimize` prints for its best path.
+    pub fn summary_line(&self) -> String {
+        let pct = |x: f64| format!("{} %", fixed(100.0 * x, 2));
+        let verdict = if self.check.agree {
+            "agree".to_string()
+        } else {
+            format!("DIFFER ({})", self.check.differences.join("; "))
+        };
+        format!(
+            "  cross-check (Hele-Shaw): IoU {}, coverage {} heuristic / {} Hele-Shaw, objective {} / {}: {verdict}\n",
+            fixed(self.check.min_iou(), 3),
+            pct(self.h.metrics.coverage),
+            pct(self.s.metrics.coverage),
+            fixed(self.h.objective, 4),
+            fixed(self.s.objective, 4)
+        )
+    }
+
+    /// The `crosscheck` object of JSON outputs.
+    pub fn json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "verdict": if self.check.agree { "agree" } else { "differ" },
+            "differences": self.check.differences,
+            "checkpoints": self.check.checkpoints,
+            "heuristic": evaluation_json(&self.h),
+            "hele_shaw": evaluation_json(&self.s),
+        })
+    }
+}
+
 fn legend(
     check: &Crosscheck,
-    h: &timplan::model::Evaluation,
-    s: &timplan::model::Evaluation,
+    h: &Evaluation,
+    s: &Evaluation,
 ) -> Vec<(String, String)> {
     let pct = |x: f64| format!("{} %", fixed(100.0 * x, 2));
     vec![
@@ -134,8 +185,8 @@ fn legend(
 fn text(
     name: &str,
     check: &Crosscheck,
-    h: &timplan::model::Evaluation,
-    s: &timplan::model::Evaluation,
+    h: &Evaluation,
+    s: &Evaluation,
 ) -> String {
     let mut out = format!("{name}: cross-check, heuristic against Hele-Shaw (model version {MODEL_VERSION})\n");
     for cp in &check.checkpoints {

@@ -153,13 +153,21 @@ pub fn run(args: Args) -> Result<Outcome> {
         evaluations: total,
     };
     outputs::write_all(&out_dir, &run, &optimized, args.force)?;
+    // spec/hele-shaw.md: the best path checked against squeeze-flow physics.
+    let cross = super::crosscheck::Both::evaluate(&product, outputs::best_path(&optimized).0)?;
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&outputs::summary_json(&run, &optimized, &out_dir))?
-        );
+        let mut summary = outputs::summary_json(&run, &optimized, &out_dir);
+        summary["crosscheck"] = cross.json();
+        println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print!("{}", outputs::summary_text(&run, &optimized, &out_dir));
+        print!("{}", cross.summary_line());
+    }
+    if !cross.check.agree {
+        eprintln!(
+            "timplan: warning: the best path's prediction differs under the Hele-Shaw model: {} (run timplan crosscheck for the picture)",
+            cross.check.differences.join("; ")
+        );
     }
     let converged = match &optimized {
         Optimized::Whole(runs) => runs.converged,
