@@ -28,12 +28,30 @@ fn evaluate_with_the_hele_shaw_model_agrees_with_every_fixture_and_names_its_mod
     for dir in cases_in(fixtures_hs_dir()) {
         let name = dir.file_name().unwrap().to_string_lossy().to_string();
         let (product, path) = case(&name);
-        let out = timplan(&["evaluate", &product, &path, "--model", "hele-shaw", "--json"]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let out = timplan(&[
+            "evaluate",
+            &product,
+            &path,
+            "--model",
+            "hele-shaw",
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         let want = read_json(&dir.join("expected.json"));
         assert_eq!(got["model"], "hele-shaw");
-        for key in ["objective", "coverage", "taboo", "void", "lost_mm3", "sealed_cells"] {
+        for key in [
+            "objective",
+            "coverage",
+            "taboo",
+            "void",
+            "lost_mm3",
+            "sealed_cells",
+        ] {
             let (g, w) = (got[key].as_f64().unwrap(), want[key].as_f64().unwrap());
             assert!(metric_agrees(g, w), "{name}: {key}: got {g}, want {w}");
         }
@@ -43,8 +61,21 @@ fn evaluate_with_the_hele_shaw_model_agrees_with_every_fixture_and_names_its_mod
 #[test]
 fn bench_and_render_take_the_model() {
     let (product, path) = case("01-straight-bead");
-    let out = timplan(&["bench", &product, &path, "--evals", "3", "--model", "hele-shaw", "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = timplan(&[
+        "bench",
+        &product,
+        &path,
+        "--evals",
+        "3",
+        "--model",
+        "hele-shaw",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(got["model"], "hele-shaw");
     assert!(got["work_per_eval"]["cg_iterations"].as_u64().unwrap() > 0);
@@ -52,7 +83,11 @@ fn bench_and_render_take_the_model() {
     let svg = dir.path().join("hs.svg");
     let svg = svg.to_str().unwrap();
     let out = timplan(&["render", &product, &path, "--model", "hele-shaw", "-o", svg]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(std::fs::read_to_string(svg).unwrap().starts_with("<svg"));
     let out = timplan(&["evaluate", &product, &path, "--model", "navier-stokes"]);
     assert_eq!(out.status.code(), Some(2));
@@ -65,7 +100,11 @@ fn crosscheck_agrees_on_the_serpentine_and_differs_on_the_straight_bead() {
     // 91.72 % and 91.79 %; 01's IoU is 0.926 and coverage 90.4 % against 88.7 %.
     let (product, path) = case("02-serpentine-screw-holes");
     let out = timplan(&["crosscheck", &product, &path, "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(got["verdict"], "agree");
     let iou = got["checkpoints"][0]["iou"].as_f64().unwrap();
@@ -84,7 +123,12 @@ fn crosscheck_agrees_on_the_serpentine_and_differs_on_the_straight_bead() {
     let out = timplan(&["crosscheck", &product, &path, "-o", svg]);
     assert_eq!(out.status.code(), Some(1), "a difference exits 1");
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("verdict: DIFFER") && text.contains("IoU 0.926") && text.contains("coverage: 90.43 %"), "{text}");
+    assert!(
+        text.contains("verdict: DIFFER")
+            && text.contains("IoU 0.926")
+            && text.contains("coverage: 90.43 %"),
+        "{text}"
+    );
     let picture = std::fs::read_to_string(svg).unwrap();
     assert!(picture.contains("Hele-Shaw") && picture.contains("differ"));
     // The picture is never written over an input.

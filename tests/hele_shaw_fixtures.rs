@@ -15,7 +15,10 @@ use timplan::product::Product;
 fn check_case(dir: &std::path::Path) -> Vec<String> {
     let case = dir.file_name().unwrap().to_string_lossy().to_string();
     let expected = read_json(&dir.join("expected.json"));
-    assert_eq!(expected["model"], "hele-shaw", "{case}: not a Hele-Shaw case");
+    assert_eq!(
+        expected["model"], "hele-shaw",
+        "{case}: not a Hele-Shaw case"
+    );
     let product = Product::load(&dir.join("product.toml")).expect("product.toml");
     let path = Path::load(&dir.join("path.json")).expect("path.json");
     let options = ModelOptions {
@@ -71,7 +74,11 @@ fn check_case(dir: &std::path::Path) -> Vec<String> {
         metric(name, got, &expected[name]);
     }
     if let Some(want) = expected["overflow_ratio"].as_f64() {
-        metric("overflow_ratio", m.overflow_ratio.unwrap_or(f64::NAN), &want.into());
+        metric(
+            "overflow_ratio",
+            m.overflow_ratio.unwrap_or(f64::NAN),
+            &want.into(),
+        );
     }
     for (name, got) in [
         ("comp_cool", t.comp_cool),

@@ -160,14 +160,20 @@ fn serpentine_coverage(cell_mm: f64, steps: usize) -> f64 {
         points.push([b, y]);
     }
     let path = Path::from_strokes(vec![points]);
-    evaluate(&model, &path, Some(20.8 * 20.8 * 0.5)).0.metrics.coverage
+    evaluate(&model, &path, Some(20.8 * 20.8 * 0.5))
+        .0
+        .metrics
+        .coverage
 }
 
 #[test]
 fn more_squeeze_steps_and_finer_cells_move_coverage_by_less_than_a_point() {
     let [s32, s64, s128] = [32, 64, 128].map(|steps| serpentine_coverage(0.4, steps));
     assert!((s64 - s32).abs() < 0.01, "{s32} at 32 steps, {s64} at 64");
-    assert!((s128 - s64).abs() < 0.01, "{s64} at 64 steps, {s128} at 128");
+    assert!(
+        (s128 - s64).abs() < 0.01,
+        "{s64} at 64 steps, {s128} at 128"
+    );
     let [c08, c04, c02] = [0.8, 0.4, 0.2].map(|cell| serpentine_coverage(cell, 32));
     assert!((c04 - c08).abs() < 0.01, "{c08} at 0.8 mm, {c04} at 0.4 mm");
     assert!((c02 - c04).abs() < 0.01, "{c04} at 0.4 mm, {c02} at 0.2 mm");
@@ -189,19 +195,39 @@ fn on_a_straight_bead_the_two_models_agree_to_the_measured_tolerance() {
     let heuristic = product.model();
     let hele_shaw = model(&product);
     let mut worst = (1.0f64, 0.0f64);
-    for (angle, factor) in [(0.0, 1.0), (0.0, 0.8), (0.0, 0.6), (30.0, 1.0), (90.0, 0.8), (45.0, 0.5)] {
+    for (angle, factor) in [
+        (0.0, 1.0),
+        (0.0, 0.8),
+        (0.0, 0.6),
+        (30.0, 1.0),
+        (90.0, 0.8),
+        (45.0, 0.5),
+    ] {
         let (s, c) = f64::to_radians(angle).sin_cos();
         let half = 12.0;
-        let bead = vec![[20.0 - half * c, 15.0 - half * s], [20.0 + half * c, 15.0 + half * s]];
+        let bead = vec![
+            [20.0 - half * c, 15.0 - half * s],
+            [20.0 + half * c, 15.0 + half * s],
+        ];
         let path = Path::from_strokes(vec![bead]);
         let amount = heuristic.default_amount_mm3 * factor;
         let (a, wa) = evaluate(&heuristic, &path, Some(amount));
         let (b, wb) = evaluate(&hele_shaw, &path, Some(amount));
-        let overlap = iou(&wetted(&wa.squeeze.checkpoints[0].m_comp), &wetted(&wb.squeeze.checkpoints[0].m_comp));
+        let overlap = iou(
+            &wetted(&wa.squeeze.checkpoints[0].m_comp),
+            &wetted(&wb.squeeze.checkpoints[0].m_comp),
+        );
         let dc = (a.metrics.coverage - b.metrics.coverage).abs();
-        eprintln!("bead {angle}°, amount ×{factor}: IoU {overlap:.4}, coverage {:.4} against {:.4}", a.metrics.coverage, b.metrics.coverage);
+        eprintln!(
+            "bead {angle}°, amount ×{factor}: IoU {overlap:.4}, coverage {:.4} against {:.4}",
+            a.metrics.coverage, b.metrics.coverage
+        );
         worst = (worst.0.min(overlap), worst.1.max(dc));
     }
     assert!(worst.0 >= BEAD_IOU, "lowest IoU {}", worst.0);
-    assert!(worst.1 <= BEAD_COVERAGE, "largest coverage difference {}", worst.1);
+    assert!(
+        worst.1 <= BEAD_COVERAGE,
+        "largest coverage difference {}",
+        worst.1
+    );
 }

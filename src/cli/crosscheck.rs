@@ -66,7 +66,12 @@ pub fn run(args: Args) -> Result<Outcome> {
             .iter()
             .zip(&s_ws.squeeze.checkpoints)
             .map(|(a, b)| {
-                let dm = a.m_comp.iter().zip(&b.m_comp).map(|(x, y)| (x - y).abs()).collect();
+                let dm = a
+                    .m_comp
+                    .iter()
+                    .zip(&b.m_comp)
+                    .map(|(x, y)| (x - y).abs())
+                    .collect();
                 let wet_in_one = a
                     .m_comp
                     .iter()
@@ -161,20 +166,34 @@ impl Both {
     }
 }
 
-fn legend(
-    check: &Crosscheck,
-    h: &Evaluation,
-    s: &Evaluation,
-) -> Vec<(String, String)> {
+fn legend(check: &Crosscheck, h: &Evaluation, s: &Evaluation) -> Vec<(String, String)> {
     let pct = |x: f64| format!("{} %", fixed(100.0 * x, 2));
     vec![
         (
             "verdict".into(),
-            if check.agree { "agree".into() } else { format!("differ: {}", check.differences.join("; ")) },
+            if check.agree {
+                "agree".into()
+            } else {
+                format!("differ: {}", check.differences.join("; "))
+            },
         ),
         ("lowest IoU".into(), fixed(check.min_iou(), 3)),
-        ("coverage".into(), format!("{} heuristic, {} Hele-Shaw", pct(h.metrics.coverage), pct(s.metrics.coverage))),
-        ("objective".into(), format!("{} heuristic, {} Hele-Shaw", fixed(h.objective, 4), fixed(s.objective, 4))),
+        (
+            "coverage".into(),
+            format!(
+                "{} heuristic, {} Hele-Shaw",
+                pct(h.metrics.coverage),
+                pct(s.metrics.coverage)
+            ),
+        ),
+        (
+            "objective".into(),
+            format!(
+                "{} heuristic, {} Hele-Shaw",
+                fixed(h.objective, 4),
+                fixed(s.objective, 4)
+            ),
+        ),
         (
             "difference panels".into(),
             "|ΔM| as coverage; hatched: wetted (M ≥ 0.5) under one model only".into(),
@@ -182,13 +201,10 @@ fn legend(
     ]
 }
 
-fn text(
-    name: &str,
-    check: &Crosscheck,
-    h: &Evaluation,
-    s: &Evaluation,
-) -> String {
-    let mut out = format!("{name}: cross-check, heuristic against Hele-Shaw (model version {MODEL_VERSION})\n");
+fn text(name: &str, check: &Crosscheck, h: &Evaluation, s: &Evaluation) -> String {
+    let mut out = format!(
+        "{name}: cross-check, heuristic against Hele-Shaw (model version {MODEL_VERSION})\n"
+    );
     for cp in &check.checkpoints {
         out += &format!(
             "  gap {} mm: IoU of the wetted cells {}, mean |ΔM| {}\n",
@@ -205,7 +221,11 @@ fn text(
         ("coverage", pct(a.coverage), pct(b.coverage)),
         ("taboo", pct(a.taboo), pct(b.taboo)),
         ("voids", pct(a.void), pct(b.void)),
-        ("overflow ratio", ratio(a.overflow_ratio), ratio(b.overflow_ratio)),
+        (
+            "overflow ratio",
+            ratio(a.overflow_ratio),
+            ratio(b.overflow_ratio),
+        ),
         ("objective", fixed(h.objective, 6), fixed(s.objective, 6)),
     ] {
         out += &format!("  {k:<16} {x:>12} {y:>12}\n");

@@ -160,9 +160,8 @@ impl Pressure {
             excess += e;
         }
         self.mark_yielding_voids(cells);
-        let receiver = |q: usize, yielding: &[bool]| {
-            !cells.full[q] && (!cells.void[q] || yielding[q])
-        };
+        let receiver =
+            |q: usize, yielding: &[bool]| !cells.full[q] && (!cells.void[q] || yielding[q]);
         for &p in cells.full_cells {
             self.mask[p] = 1.0;
             let faces = [p - 1, p + 1, p - w, p + w]
@@ -291,7 +290,15 @@ impl Pressure {
         let b_norm2 = dot(&self.b[lo..hi], &self.b[lo..hi]);
         let tol2 = TOLERANCE * TOLERANCE * b_norm2;
         // r = b − Aφ, z = M⁻¹r, d = z.
-        apply(w, lo, hi, &self.open_faces, &self.mask, &self.phi, &mut self.q);
+        apply(
+            w,
+            lo,
+            hi,
+            &self.open_faces,
+            &self.mask,
+            &self.phi,
+            &mut self.q,
+        );
         for p in lo..hi {
             self.r[p] = self.b[p] - self.q[p];
             self.z[p] = self.r[p] * self.inv_open_faces[p];
@@ -304,14 +311,30 @@ impl Pressure {
         let mut iterations = 0;
         while rr > tol2 && iterations < max_iterations {
             iterations += 1;
-            apply(w, lo, hi, &self.open_faces, &self.mask, &self.d, &mut self.q);
+            apply(
+                w,
+                lo,
+                hi,
+                &self.open_faces,
+                &self.mask,
+                &self.d,
+                &mut self.q,
+            );
             let dq = dot(&self.d[lo..hi], &self.q[lo..hi]);
             if dq <= 0.0 {
                 break; // d = 0: nothing left to reduce
             }
             let alpha = rz / dq;
-            let (phi, r, z) = (&mut self.phi[lo..hi], &mut self.r[lo..hi], &mut self.z[lo..hi]);
-            let (d, q, m) = (&self.d[lo..hi], &self.q[lo..hi], &self.inv_open_faces[lo..hi]);
+            let (phi, r, z) = (
+                &mut self.phi[lo..hi],
+                &mut self.r[lo..hi],
+                &mut self.z[lo..hi],
+            );
+            let (d, q, m) = (
+                &self.d[lo..hi],
+                &self.q[lo..hi],
+                &self.inv_open_faces[lo..hi],
+            );
             for i in 0..phi.len() {
                 phi[i] += alpha * d[i];
                 r[i] -= alpha * q[i];
@@ -404,10 +427,8 @@ mod tests {
             };
             let mut full = vec![false; n];
             let mut void = vec![false; n];
-            for p in 0..n {
-                if interior(p) {
-                    full[p] = next() % 4 < 2;
-                }
+            for (p, cell) in full.iter_mut().enumerate() {
+                *cell = interior(p) && next() % 4 < 2;
             }
             let mut island = None;
             if case % 2 == 0 {
@@ -426,7 +447,11 @@ mod tests {
                 islands += 1;
             }
             let full_cells: Vec<usize> = (0..n).filter(|&p| full[p]).collect();
-            let senders: Vec<usize> = full_cells.iter().copied().filter(|_| next() % 3 > 0).collect();
+            let senders: Vec<usize> = full_cells
+                .iter()
+                .copied()
+                .filter(|_| next() % 3 > 0)
+                .collect();
             let capacity = 0.3;
             let mut v = vec![0.0; n];
             let mut excess = 0.0;
@@ -456,16 +481,26 @@ mod tests {
             for p in 0..n {
                 if delta[p] != 0.0 {
                     assert!(!full[p], "case {case}: full cell {p} received");
-                    assert!(touched[..listed].contains(&p), "case {case}: {p} not listed");
+                    assert!(
+                        touched[..listed].contains(&p),
+                        "case {case}: {p} not listed"
+                    );
                 }
             }
             if let Some(c) = island {
                 let yielded = [c - 1, c + 1, c - w, c + w].map(|q| delta[q]);
                 let sent_by_island = v[c] == capacity && senders.contains(&c);
-                assert!(!sent_by_island || yielded.iter().all(|&d| d > 0.0), "case {case}: {yielded:?}");
+                assert!(
+                    !sent_by_island || yielded.iter().all(|&d| d > 0.0),
+                    "case {case}: {yielded:?}"
+                );
                 // The voids beside the wall are walls to it: the wall's
                 // component has outlets, so they get nothing.
-                assert!([c - w - 1, c - w + 1, c + w - 1, c + w + 1].iter().all(|&q| delta[q] == 0.0));
+                assert!(
+                    [c - w - 1, c - w + 1, c + w - 1, c + w + 1]
+                        .iter()
+                        .all(|&q| delta[q] == 0.0)
+                );
             }
         }
         assert!(islands > 50);
@@ -497,11 +532,27 @@ mod builds {
         let runs = [true, false].map(|avx2| {
             let mut pressure = Pressure::new(w, h);
             pressure.avx2 = avx2;
-            let mut v: Vec<f64> = (0..n).map(|p| if full[p] { 0.3 + (p % 7) as f64 * 1e-3 } else { 0.0 }).collect();
+            let mut v: Vec<f64> = (0..n)
+                .map(|p| {
+                    if full[p] {
+                        0.3 + (p % 7) as f64 * 1e-3
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
             let (mut delta, mut touched) = (vec![0.0; n], vec![0; n + 1]);
-            let cells = Cells { full: &full, void: &void, full_cells: &full_cells, senders: &senders };
+            let cells = Cells {
+                full: &full,
+                void: &void,
+                full_cells: &full_cells,
+                senders: &senders,
+            };
             pressure.flow(&cells, &mut v, 0.3, &mut delta, &mut touched);
-            (delta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), pressure.stats)
+            (
+                delta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                pressure.stats,
+            )
         });
         assert!(runs[0].1.iterations > 10);
         assert_eq!(runs[0], runs[1]);

@@ -459,9 +459,13 @@ impl Squeeze {
             full_cells: &self.full_cells,
             senders: &self.senders,
         };
-        self.n_touched =
-            self.pressure
-                .flow(&cells, &mut self.v, capacity, &mut self.delta, &mut self.touched);
+        self.n_touched = self.pressure.flow(
+            &cells,
+            &mut self.v,
+            capacity,
+            &mut self.delta,
+            &mut self.touched,
+        );
     }
 
     /// Marks `cells` full and updates candidates and voids (spec §3 steps 2
