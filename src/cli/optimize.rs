@@ -67,6 +67,21 @@ pub struct Args {
     /// passes, with corners rounded when that is what makes it pass.
     #[arg(long)]
     machine: Option<String>,
+    /// How the result is chosen among the runs: `objective` (the spec's
+    /// rule), or `crosscheck`: the best by the Hele-Shaw objective of the
+    /// top runs (spec/hele-shaw.md), so that a path which wins only on the
+    /// heuristic's bias is not chosen.
+    #[arg(long, value_enum, default_value_t = SelectArg::Objective)]
+    select: SelectArg,
+    /// Runs that `--select crosscheck` scores.
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    top: u32,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SelectArg {
+    Objective,
+    Crosscheck,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -138,10 +153,42 @@ pub fn run(args: Args) -> Result<Outcome> {
         }
         work.join()
     });
-    let optimized = match optimized {
+    let mut optimized = match optimized {
         Ok(result) => result?,
         Err(panic) => std::panic::resume_unwind(panic),
     };
+    if args.select == SelectArg::Crosscheck {
+        let Optimized::Whole(runs) = &mut optimized else {
+            bail!(
+                "--select crosscheck is for products without splits (this one has {})",
+                areas
+            );
+        };
+        let hele_shaw = Model::new(
+            &product,
+            super::model_choice::ModelChoice::HeleShaw.options(),
+        );
+        let mut ws = hele_shaw.workspace();
+        let default_run = runs.best_run;
+        let scored = runs.reselect(args.top as usize, |best| {
+            hele_shaw.evaluate(&best.path, &mut ws).map(|e| e.objective)
+        })?;
+        if !args.quiet && !args.json {
+            for (run, hs) in &scored {
+                let heuristic = runs.runs[*run].best_objective();
+                let mark = if *run == runs.best_run {
+                    "  <- chosen"
+                } else if *run == default_run {
+                    "  (default selection)"
+                } else {
+                    ""
+                };
+                eprintln!(
+                    "  run {run}: objective {heuristic:.6} heuristic, {hs:.6} Hele-Shaw{mark}"
+                );
+            }
+        }
+    }
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
 

@@ -205,6 +205,47 @@ impl Runs {
             .expect("the selected run has a best path (checked by select)")
     }
 
+    /// The runs with a best path in the order of the spec's selection rule
+    /// (converged first, then by objective, ties by run index).
+    pub fn ranked(&self) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.runs.len())
+            .filter(|&i| self.runs[i].best.is_some())
+            .collect();
+        order.sort_by(|&a, &b| {
+            let (ra, rb) = (&self.runs[a], &self.runs[b]);
+            rb.converged()
+                .cmp(&ra.converged())
+                .then(ra.best_objective().total_cmp(&rb.best_objective()))
+                .then(a.cmp(&b))
+        });
+        order
+    }
+
+    /// Selects again among the first `top` runs of [`Runs::ranked`], by
+    /// `score` of their best paths (lowest wins, ties by rank): a second
+    /// opinion, such as the Hele-Shaw objective, picks among the paths the
+    /// optimizer found best. Returns `(run, score)` of those scored, in rank
+    /// order.
+    pub fn reselect<E>(
+        &mut self,
+        top: usize,
+        mut score: impl FnMut(&BestPath) -> Result<f64, E>,
+    ) -> Result<Vec<(usize, f64)>, E> {
+        let mut scored = Vec::new();
+        for i in self.ranked().into_iter().take(top.max(1)) {
+            let best = self.runs[i]
+                .best
+                .as_ref()
+                .expect("ranked runs have a best path");
+            scored.push((i, score(best)?));
+        }
+        if let Some(&(i, _)) = scored.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
+            self.best_run = i;
+            self.converged = self.runs[i].converged();
+        }
+        Ok(scored)
+    }
+
     /// The median over runs of each run's best objective (the quality
     /// figure); the mean of the middle two for an even count.
     pub fn median_best_objective(&self) -> f64 {
