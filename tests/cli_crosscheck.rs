@@ -135,3 +135,52 @@ fn crosscheck_agrees_on_the_serpentine_and_differs_on_the_straight_bead() {
     let out = timplan(&["crosscheck", &product, &path, "-o", &path, "--force"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `optimize --select crosscheck` picks, among the top runs, the path with
+/// the lowest Hele-Shaw objective: never above the default selection's.
+#[test]
+fn optimize_select_crosscheck_never_picks_a_path_worse_under_hele_shaw() {
+    let product = concat!(env!("CARGO_MANIFEST_DIR"), "/samples/b-power-module.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let hele_shaw_objective = |select: &str| {
+        let out_dir = dir.path().join(select);
+        let out = timplan(&[
+            "optimize",
+            product,
+            "--runs",
+            "4",
+            "--evals",
+            "80",
+            "--threads",
+            "1",
+            "--quiet",
+            "--json",
+            "--select",
+            select,
+            "--top",
+            "4",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.code().is_some_and(|c| c <= 1),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let cross = &summary["crosscheck"];
+        assert!(cross["verdict"] == "agree" || cross["verdict"] == "differ");
+        // The summary's cross-check is of the path written to best.json.
+        let best = out_dir.join("best.json");
+        let check = timplan(&["crosscheck", product, best.to_str().unwrap(), "--json"]);
+        let check: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+        assert_eq!(
+            check["hele_shaw"]["objective"],
+            cross["hele_shaw"]["objective"]
+        );
+        cross["hele_shaw"]["objective"].as_f64().unwrap()
+    };
+    let default = hele_shaw_objective("objective");
+    let chosen = hele_shaw_objective("crosscheck");
+    assert!(chosen <= default, "chosen {chosen}, default {default}");
+}
