@@ -8,8 +8,10 @@
 //! model never reads files and never prints.
 
 pub mod candidates;
+pub mod crosscheck;
 pub mod deposit;
 pub mod edt;
+pub mod hele_shaw;
 pub mod objective;
 pub mod squeeze;
 pub mod voids;
@@ -29,7 +31,7 @@ use crate::path::Path;
 use crate::product::{Grid, Masks, ObjectiveConfig, Process, Product};
 pub use deposit::Layout;
 pub use objective::Terms;
-pub use squeeze::{Checkpoint, NotSettled};
+pub use squeeze::{Checkpoint, NotSettled, Routing};
 
 /// Settings of the discretisation that a run may change (spec defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +40,9 @@ pub struct ModelOptions {
     pub steps: usize,
     /// Raster refinement for initial voids (§4.3).
     pub refine: usize,
+    /// The squeeze's routing step: the heuristic (§3) or the Hele-Shaw
+    /// cross-check (`spec/hele-shaw.md`).
+    pub routing: Routing,
 }
 
 impl Default for ModelOptions {
@@ -45,6 +50,7 @@ impl Default for ModelOptions {
         ModelOptions {
             steps: 32,
             refine: 20,
+            routing: Routing::Heuristic,
         }
     }
 }
@@ -145,7 +151,11 @@ impl Model {
             layout: Layout::default(),
             v0: vec![0.0; self.grid.nx * self.grid.ny],
             footprint: Default::default(),
-            squeeze: squeeze::Squeeze::with_tables(self.grid, self.tables.clone()),
+            squeeze: squeeze::Squeeze::with_routing(
+                self.grid,
+                self.tables.clone(),
+                self.options.routing,
+            ),
             voids: Default::default(),
         }
     }
