@@ -204,16 +204,23 @@ pub fn run(args: Args) -> Result<Outcome> {
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
 
+    // spec/hele-shaw.md: the best path checked against squeeze-flow physics.
+    let cross = super::crosscheck::Both::evaluate(&product, outputs::best_path(&optimized).0)?;
     let run = outputs::RunInfo {
         product_file: &args.product,
         product: &product,
         config: &config,
         seconds,
         evaluations: total,
+        crosscheck: Some(
+            cross
+                .summary_line()
+                .trim()
+                .trim_start_matches("cross-check (Hele-Shaw): ")
+                .to_string(),
+        ),
     };
     outputs::write_all(&out_dir, &run, &optimized, args.force)?;
-    // spec/hele-shaw.md: the best path checked against squeeze-flow physics.
-    let cross = super::crosscheck::Both::evaluate(&product, outputs::best_path(&optimized).0)?;
     if args.json {
         let mut summary = outputs::summary_json(&run, &optimized, &out_dir);
         summary["crosscheck"] = cross.json();

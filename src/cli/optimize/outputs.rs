@@ -22,6 +22,9 @@ pub struct RunInfo<'a> {
     pub seconds: f64,
     /// All evaluations, over all runs (and sub-areas).
     pub evaluations: usize,
+    /// The best path's cross-check against the Hele-Shaw model, in words
+    /// (`spec/hele-shaw.md`), for the report.
+    pub crosscheck: Option<String>,
 }
 
 /// Writes every file of [`OUTPUT_FILES`] into `dir`, each atomically.

@@ -199,6 +199,9 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
             ),
         ),
     ];
+    if let Some(line) = &run.crosscheck {
+        lines.push(("cross-check (Hele-Shaw model)".into(), line.clone()));
+    }
     match optimized {
         Optimized::Whole(runs) => {
             let converged = runs.runs.iter().filter(|r| r.converged()).count();
