@@ -10,22 +10,27 @@ O{{ program_number }}
 {{ comment("note: " ~ note) }}
 {% endfor %}
 {{ comment("bead " ~ lambda ~ " mm3/mm at F" ~ feed ~ " mm/min: pump rate " ~ pump_rate ~ " mm3/s") }}
-G21 G90 G94 G17
+G21
+G90 G94 G17
 G40 G49 G80
+{{ work_offset }}
 G64
 G00 Z{{ safe_z }}
 {% for stroke in strokes %}
 {{ comment("stroke " ~ stroke.number ~ " of " ~ strokes|length) }}
 G00 X{{ stroke.start.x }} Y{{ stroke.start.y }}
-G00 Z{{ dispense_z }}
+G01 Z{{ dispense_z }} F{{ approach_feed }}
+{{ stroke.setpoint }}
 {{ on }}
-{{ pre_flow }}
+{{ stroke.pre_flow }}
 {% for move in stroke.moves %}
 {% set g = {"line": "G01", "cw": "G02", "ccw": "G03"}[move.kind] %}
-{{ g }} X{{ move.x }} Y{{ move.y }}{{ " I" ~ move.i ~ " J" ~ move.j if move.kind != "line" else "" }}{{ " F" ~ feed if loop.first else "" }}
+{{ g }} X{{ move.x }} Y{{ move.y }}{{ " I" ~ move.i ~ " J" ~ move.j if move.kind != "line" else "" }}{{ move.pump }}{{ " F" ~ feed if loop.first else "" }}
 {% endfor %}
-{{ post_flow }}
+{{ stroke.post_flow }}
 {{ off }}
+{{ snap_off }}
 G00 Z{{ safe_z }}
 {% endfor %}
+{{ setpoint_off }}
 M30

@@ -190,15 +190,20 @@ fn a_program_is_read_under_its_profile_and_timed() {
     assert_eq!(v["machine"], "linuxcnc-gantry");
     let e = &v["expert"];
     assert_eq!(e["input"], "program");
-    assert_eq!(
-        (e["strokes"].as_u64(), e["segments"].as_u64()),
-        (Some(1), Some(5))
-    );
+    // The as-run path: the program's 5 moves cut into pieces of cell/4.
+    assert_eq!(e["strokes"].as_u64(), Some(1));
+    assert!(e["segments"].as_u64().unwrap() > 5, "{e}");
     assert_eq!(e["dots"], 1);
     // Back in product coordinates: the same 86 mm serpentine.
     assert!((number(e, "length_mm") - 86.0).abs() < 1e-9);
-    // 86 mm at 3.6 mm³/mm and the 9 mm³ pre-flow dot.
-    assert!((number(e, "own_amount_mm3") - (86.0 * 3.6 + 9.0)).abs() < 1e-6);
+    // 86 mm at 3.6 mm³/mm and the 9 mm³ pre-flow dot, plus what the valve
+    // lays while the head speeds up and slows down at the ends and corners
+    // (a = 1500 mm/s² from and to 16.7 mm/s: a few mm³).
+    let own = number(e, "own_amount_mm3");
+    assert!(
+        own > 86.0 * 3.6 + 9.0 && own < 1.05 * (86.0 * 3.6 + 9.0),
+        "{own}"
+    );
     for side in ["expert", "optimized"] {
         let t = number(&v[side], "cycle_time_s");
         assert!(t > 0.0 && t < 60.0, "{side}: {t} s");

@@ -28,7 +28,7 @@ use timplan::gcode::import::{Import, import_program};
 use timplan::geom::{Point, dist};
 use timplan::machine::export::CHORD_TOLERANCE_MM;
 use timplan::machine::plan::Label;
-use timplan::machine::{ExportOptions, ExportOutcome, Profile, export, read_options};
+use timplan::machine::{ExportOptions, ExportOutcome, Profile, export, read_options, read_program};
 use timplan::path::Path;
 use timplan::product::Product;
 
@@ -269,7 +269,7 @@ fn intended_stroke(outcome: &ExportOutcome, s: usize) -> (Option<[f64; 3]>, Vec<
         .moves
         .iter()
         .find_map(|m| match (&m.label, &m.canon) {
-            (Label::Descent { stroke }, Canon::Rapid { to }) if *stroke == s => Some(*to),
+            (Label::Descent { stroke }, Canon::Line { to, .. }) if *stroke == s => Some(*to),
             _ => None,
         });
     let moves = outcome
@@ -277,6 +277,7 @@ fn intended_stroke(outcome: &ExportOutcome, s: usize) -> (Option<[f64; 3]>, Vec<
         .iter()
         .filter(|m| matches!(m.label, Label::Dispense { stroke, .. } if stroke == s))
         .map(|m| &m.canon)
+        .filter(|c| matches!(c, Canon::Line { .. } | Canon::Arc { .. }))
         .collect();
     (start, moves)
 }
@@ -356,15 +357,47 @@ fn same_canonical_strokes(outcome: &ExportOutcome, read: &Import) -> Result<(), 
     Ok(())
 }
 
-/// The imported path in product coordinates is `run_path`, point for point.
-fn same_run_path(outcome: &ExportOutcome, read: &Import, profile: &Profile) -> Result<(), String> {
-    let got: Vec<Vec<Point>> = read
-        .path
-        .strokes
-        .iter()
-        .map(|s| s.iter().map(|p| profile.to_product(*p)).collect())
-        .collect();
+/// The as-run path read back from the program is the export's `run_path`:
+/// point for point, amount for amount, dot for dot (spec/programs.md,
+/// "Reading a program back"); and it lays the amount asked for.
+fn same_run_path(
+    outcome: &ExportOutcome,
+    program: &str,
+    product: &Product,
+    profile: &Profile,
+    amount_mm3: f64,
+) -> Result<(), String> {
+    let (_, read) = read_program(program, profile, product.domain.cell / 4.0)
+        .map_err(|e| format!("the program does not read back: {e}"))?;
+    let got = &read.path.strokes;
     let want = &outcome.run_path.strokes;
+    if (read.total_mm3() - amount_mm3).abs() > 1e-3 * amount_mm3 {
+        return Err(format!(
+            "the program lays {} mm³ read back, {amount_mm3} mm³ were asked for",
+            read.total_mm3()
+        ));
+    }
+    let (got_l, want_l) = (
+        read.path.lambda_mm3_per_mm.clone().unwrap_or_default(),
+        outcome
+            .run_path
+            .lambda_mm3_per_mm
+            .clone()
+            .unwrap_or_default(),
+    );
+    for (s, (g, w)) in got_l.iter().zip(&want_l).enumerate() {
+        if g.len() != w.len() || g.iter().zip(w).any(|(a, b)| (a - b).abs() > 1e-9 * b.abs()) {
+            return Err(format!(
+                "strokes[{s}]: amounts {g:?} read back, {w:?} intended"
+            ));
+        }
+    }
+    if read.path.dots != outcome.run_path.dots {
+        return Err(format!(
+            "dots {:?} read back, {:?} intended",
+            read.path.dots, outcome.run_path.dots
+        ));
+    }
     if got.len() != want.len() {
         return Err(format!(
             "{} strokes imported, run_path has {}",
@@ -416,7 +449,7 @@ fn true_to_the_user(
                 Canon::Arc { to, center, .. } => {
                     arcs += 1;
                     let v = outcome.report.feed.speed_mm_per_s;
-                    let min_radius = v * v / profile.motion.max_accel_mm_per_s2;
+                    let min_radius = v * v / profile.arc_accel_mm_per_s2();
                     let r = dist(from, center).min(dist([to[0], to[1]], center));
                     // The printed centre and ends may each be half a last digit off.
                     if r < min_radius - 2.0 * GRID_MM {
@@ -544,7 +577,7 @@ fn round_trip(
         .filter(|m| matches!(m.canon, Canon::Arc { .. }))
         .count();
     same_canonical_strokes(&outcome, &read).map_err(context)?;
-    same_run_path(&outcome, &read, profile).map_err(context)?;
+    same_run_path(&outcome, program, &product, profile, amount_mm3).map_err(context)?;
     true_to_the_user(&path, &read, &outcome, profile, round_corners).map_err(context)?;
     Ok(())
 }

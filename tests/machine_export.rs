@@ -5,8 +5,8 @@
 mod machine_common;
 use machine_common::*;
 use timplan::gcode::canon::Canon;
-use timplan::gcode::emit::Corruption;
 use timplan::gcode::interp::interpret;
+use timplan::machine::emit::Corruption;
 use timplan::machine::selfcheck::read_options;
 use timplan::machine::{ExportOptions, ExportOutcome, export, write_program};
 use timplan::path::Path;
@@ -53,13 +53,16 @@ fn refused_without_a_file(outcome: &ExportOutcome, failing: &str) {
 
 #[test]
 fn right_angles_below_the_ratio_are_refused_naming_vertex_angle_and_factor() {
-    let out = run("linuxcnc-gantry", &serpentine(), AMOUNT_MM3, false);
+    let out = run("linuxcnc-analog", &serpentine(), THICK_MM3, false);
     refused_without_a_file(&out, "corners");
-    // λ = 300/78 mm³/mm, v = rate_max/λ = 200·78/300 = 52 mm/s; at 90° the
-    // junction speed is sqrt(a·δ·s/(1 − s)), s = sin 45°, a·δ = 1500·0.02.
+    // The analog pump runs at rate_max = 200 mm³/s, the head at v = 200/λ;
+    // at 90° the junction speed is sqrt(a·δ·s/(1 − s)), s = sin 45°.
     let s = std::f64::consts::FRAC_PI_4.sin();
     let vj = (1500.0 * 0.02 * s / (1.0 - s)).sqrt();
-    assert_eq!(out.report.feed.feed_mm_per_min, 3120.0);
+    let f = &out.report.feed;
+    // Q rounded down to 4 decimals: just under 200.
+    assert!((199.99..=200.0).contains(&f.pump_rate_mm3_per_s), "{f:?}");
+    let v = f.speed_mm_per_s;
     let problems = &check(&out, "corners").problems;
     assert_eq!(problems.len(), 4, "{problems:?}");
     let first = &problems[0];
@@ -73,15 +76,21 @@ fn right_angles_below_the_ratio_are_refused_naming_vertex_angle_and_factor() {
         "{first}"
     );
     assert!(
-        first.contains(&format!("lays about {:.1}×", 52.0 / vj)),
+        first.contains(&format!("lays about {:.1}×", v / vj)),
         "{first}"
     );
     assert!(problems[3].contains("strokes[0][4] at (9.000, 21.000)"));
 }
 
+/// The rounded serpentine's run length for arcs of radius `r` at its four
+/// right angles: each corner saves 2r of straight and runs πr/2 of arc.
+fn rounded_serpentine_mm(r: f64) -> f64 {
+    SERPENTINE_MM - 4.0 * (2.0 * r - std::f64::consts::FRAC_PI_2 * r)
+}
+
 #[test]
 fn round_corners_makes_the_serpentine_pass_with_arcs_of_v2_over_a() {
-    let out = run("linuxcnc-gantry", &serpentine(), AMOUNT_MM3, true);
+    let out = run("linuxcnc-analog", &serpentine(), THICK_MM3, true);
     assert!(out.report.passed(), "{}", out.report);
     let text = out.program.as_deref().unwrap();
     let arcs: Vec<&str> = text
@@ -91,9 +100,10 @@ fn round_corners_makes_the_serpentine_pass_with_arcs_of_v2_over_a() {
     assert_eq!(arcs.len(), 4, "{text}");
     // Left, left, right, right: the serpentine turns up at x = 31, then at x = 9.
     assert!(arcs[0].starts_with("G3") && arcs[2].starts_with("G2"));
-    let r = 52.0 * 52.0 / 1500.0;
-    // The first arc leaves the bottom row r before x = 31 and turns about
+    // LinuxCNC's arc-speed law: r ≥ v²/(0.866·a), so the head keeps v. The
+    // first arc leaves the bottom row r before x = 31 and turns about
     // (31 − r, 9 + r) in product coordinates, (100, 100) on the machine.
+    let v = out.report.feed.speed_mm_per_s;
     let centre = out
         .moves
         .iter()
@@ -102,29 +112,34 @@ fn round_corners_makes_the_serpentine_pass_with_arcs_of_v2_over_a() {
             _ => None,
         })
         .unwrap();
-    assert!((centre[0] - (131.0 - r)).abs() < 1e-4 && (centre[1] - (109.0 + r)).abs() < 1e-4);
-    // λ and v are kept; the path is shorter by 4·(2r − πr/2), and lays less.
+    let r = 131.0 - centre[0];
+    assert!(r >= v * v / (0.866 * 1500.0) - 1e-4, "r = {r}, v = {v}");
+    assert!((centre[1] - (109.0 + r)).abs() < 1e-4);
     let a = &out.report.amounts;
-    let run_mm = SERPENTINE_MM - 4.0 * (2.0 * r - std::f64::consts::FRAC_PI_2 * r);
+    let run_mm = rounded_serpentine_mm(r);
+    // r as printed (4 decimals): the run length to a few 1e-4 mm.
     assert!(
-        (a.run_length_mm - run_mm).abs() < 1e-9,
-        "{}",
+        (a.run_length_mm - run_mm).abs() < 1e-3,
+        "{} vs {run_mm}, r = {r}",
         a.run_length_mm
     );
-    assert!((a.run_beads_mm3 - AMOUNT_MM3 / SERPENTINE_MM * run_mm).abs() < 1e-9);
-    assert_eq!(out.report.feed.feed_mm_per_min, 3120.0);
     assert_eq!(out.report.rounded.len(), 4);
-    // The head keeps v through the arcs: one trapezoid over the whole stroke,
-    // L/v plus v/a for speeding up and slowing down.
+    // One trapezoid over the whole stroke: L/v plus v/a for speeding up and
+    // slowing down; the pump at 200 mm³/s lays 200·t of bead.
+    // The approach down (9.2 mm) and the snap-off (0.5 mm) run at 10 mm/s,
+    // each from rest to rest.
     let c = &out.report.cycle;
-    assert!(
-        (c.feed_s - (run_mm / 52.0 + 52.0 / 1500.0)).abs() < 1e-4,
-        "{c:?}"
-    );
+    let t = run_mm / v + v / 1500.0;
+    let z_moves = 9.2 / 10.0 + 0.5 / 10.0 + 2.0 * 10.0 / 1500.0;
+    assert!((c.feed_s - t - z_moves).abs() < 1e-4, "{c:?}");
     assert!((c.dwell_s - 0.25).abs() < 1e-12);
-    // Pre-flow 0.15 s and post-flow 0.1 s at 200 mm³/s lay 50 mm³ more.
-    assert!((a.dots_mm3 - 50.0).abs() < 1e-9);
-    assert!((a.run_total_mm3 - (a.run_beads_mm3 + 50.0)).abs() < 1e-9);
+    let rate = out.report.feed.pump_rate_mm3_per_s;
+    assert!((a.run_beads_mm3 - rate * t).abs() < 1e-3 * a.run_beads_mm3);
+    // Pre-flow 0.15 s and post-flow 0.1 s lay 0.25 s of the pump's rate, and
+    // they come out of the bead: bead + dots is the amount asked for.
+    assert!((a.dots_mm3 - rate * 0.25).abs() < 1e-9);
+    assert!((a.run_total_mm3 - THICK_MM3).abs() < 1e-3 * THICK_MM3);
+    assert!((a.run_beads_mm3 + a.dots_mm3 - a.run_total_mm3).abs() < 1e-9);
 }
 
 #[test]
@@ -137,7 +152,7 @@ fn corners_that_cannot_be_rounded_are_named_with_the_reason() {
         [9.0, 11.0],
     ]]);
     let length = 22.0 + 2.0 + 22.0;
-    let out = run("linuxcnc-gantry", &tight, 300.0 / 78.0 * length, true);
+    let out = run("linuxcnc-analog", &tight, 300.0 / 78.0 * length, true);
     refused_without_a_file(&out, "corners");
     assert_eq!(out.report.unrounded.len(), 2);
     let p = &check(&out, "corners").problems[0];
@@ -197,23 +212,48 @@ fn a_move_entirely_inside_a_taboo_zone_is_caught() {
 
 #[test]
 fn a_bead_too_thin_for_the_pump_is_refused_with_the_rates() {
-    // 0.2 mm³ over 20 mm: λ = 0.01 mm³/mm; even at max_feed 250 mm/s the
-    // pump would run at 2.5 mm³/s, below rate_min = 5.
+    // 1 mm³ over 20 mm: even at max_feed 250 mm/s the analog pump would run
+    // near 2 mm³/s (over 0.08 s of bead, 0.17 s of ramps and 0.25 s of
+    // dwells), below rate_min = 5.
     let out = run(
-        "linuxcnc-gantry",
+        "linuxcnc-analog",
         &line([10.0, 15.0], [30.0, 15.0]),
-        0.2,
+        1.0,
         false,
     );
     refused_without_a_file(&out, "rate window");
     let c = check(&out, "rate window");
-    assert_eq!(c.summary, "bead too thin for this dispenser");
     assert!(
-        c.problems[0].contains("needs 2.500 mm³/s, below rate_min = 5 mm³/s"),
+        c.summary.contains("does not fit the dispenser"),
+        "{}",
+        c.summary
+    );
+    assert!(
+        c.problems[0].contains("outside rate_min..rate_max = 5..200 mm³/s"),
         "{}",
         c.problems[0]
     );
     assert_eq!(out.report.feed.feed_mm_per_min, 15000.0);
+    // A valve runs at its calibrated 60 mm³/s: the bead sets the feed, and a
+    // thin one would need more than max_feed; the message says what fits
+    // (60·60/15000 = 0.24 mm³/mm). Here the ramps alone (2·sqrt(L/a) = 0.23 s
+    // at least) lay more than the 5 mm³ left after the dwells, so the amount
+    // fails too.
+    let out = run(
+        "linuxcnc-gantry",
+        &line([10.0, 15.0], [30.0, 15.0]),
+        20.0,
+        false,
+    );
+    assert!(out.program.is_none());
+    let failed: Vec<&str> = out.report.failed().map(|c| c.name).collect();
+    assert_eq!(failed, ["rate window", "amount"], "{}", out.report);
+    let p = &check(&out, "rate window").problems[0];
+    assert!(
+        p.contains("outside min_feed..max_feed = 0..15000 mm/min"),
+        "{p}"
+    );
+    assert!(p.contains("a bead of at least 0.2400 mm³/mm"), "{p}");
 }
 
 #[test]
@@ -227,7 +267,7 @@ fn a_program_leaving_the_envelope_is_refused_naming_axis_and_value() {
     let out = export(
         &product("pad"),
         &line([9.0, 9.0], [31.0, 9.0]),
-        20.0,
+        60.0,
         &p,
         &ExportOptions::default(),
     )
@@ -270,13 +310,13 @@ fn an_existing_file_survives_a_refused_export_and_is_replaced_only_with_force() 
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("pad.ngc");
     std::fs::write(&file, "(the program that runs today)\n").unwrap();
-    let refused = run("linuxcnc-gantry", &serpentine(), AMOUNT_MM3, false);
+    let refused = run("linuxcnc-analog", &serpentine(), THICK_MM3, false);
     assert!(deliver(&refused, &file, true).is_err());
     assert_eq!(
         std::fs::read_to_string(&file).unwrap(),
         "(the program that runs today)\n"
     );
-    let good = run("linuxcnc-gantry", &serpentine(), AMOUNT_MM3, true);
+    let good = run("linuxcnc-analog", &serpentine(), THICK_MM3, true);
     let err = deliver(&good, &file, false).unwrap_err();
     assert!(err.contains("--force"), "{err}");
     assert_eq!(
@@ -360,8 +400,8 @@ fn a_corrupted_emitter_is_caught_by_the_self_check() {
     let out = export(
         &product("pad"),
         &serpentine(),
-        AMOUNT_MM3,
-        &profile("linuxcnc-gantry"),
+        THICK_MM3,
+        &profile("linuxcnc-analog"),
         &opts,
     )
     .unwrap();
@@ -427,39 +467,61 @@ fn stitch_points_stay_sharp_and_on_the_one_stroke() {
 
 #[test]
 fn the_run_path_is_what_the_machine_lays() {
-    let out = run("linuxcnc-gantry", &serpentine(), AMOUNT_MM3, true);
+    let out = run("linuxcnc-analog", &serpentine(), THICK_MM3, true);
     let path = &out.run_path;
     assert_eq!(path.strokes.len(), 1);
-    // Chords of the arcs stay in product coordinates and keep λ.
-    let lambda = AMOUNT_MM3 / SERPENTINE_MM;
-    assert!(
-        path.lambda_mm3_per_mm.as_ref().unwrap()[0]
-            .iter()
-            .all(|l| (l - lambda).abs() < 1e-12)
-    );
     assert_eq!(path.strokes[0][0], [9.0, 9.0]);
     assert_eq!(*path.strokes[0].last().unwrap(), [31.0, 21.0]);
+    // Pieces of at most cell/4 = 0.2 mm; at cruise the pump's rate over the
+    // head's speed, more where the head speeds up from the stroke's start.
+    let lengths = &path.segment_lengths()[0];
+    assert!(lengths.iter().all(|l| *l <= 0.2 + 1e-9), "{lengths:?}");
+    let lambda = &path.lambda_mm3_per_mm.as_ref().unwrap()[0];
+    let f = &out.report.feed;
+    let cruise = f.pump_rate_mm3_per_s / f.speed_mm_per_s;
+    let middle = lambda[lambda.len() / 2];
+    assert!(
+        (middle - cruise).abs() < 1e-9 * cruise,
+        "{middle} vs {cruise}"
+    );
+    assert!(lambda[0] > 2.0 * cruise, "{} vs {cruise}", lambda[0]);
+    let bead: f64 = lengths.iter().zip(lambda).map(|(l, k)| l * k).sum();
+    assert!((bead - out.report.amounts.run_beads_mm3).abs() < 1e-9);
     // The pre-flow dot at the start, the post-flow dot at the end.
     let dots: Vec<([f64; 2], f64)> = path.dots.iter().map(|d| (d.at, d.volume_mm3)).collect();
     assert_eq!(dots.len(), 2);
-    assert!((dots[0].0[0] - 9.0).abs() < 1e-9 && (dots[0].1 - 200.0 * 0.15).abs() < 1e-9);
-    assert!((dots[1].0[0] - 31.0).abs() < 1e-9 && (dots[1].1 - 200.0 * 0.1).abs() < 1e-9);
+    let rate = f.pump_rate_mm3_per_s;
+    assert!((dots[0].0[0] - 9.0).abs() < 1e-9 && (dots[0].1 - rate * 0.15).abs() < 1e-9);
+    assert!((dots[1].0[0] - 31.0).abs() < 1e-9 && (dots[1].1 - rate * 0.1).abs() < 1e-9);
 }
 
 #[test]
 fn the_report_reads_as_text_and_as_json() {
-    let out = run("linuxcnc-gantry", &serpentine(), AMOUNT_MM3, false);
+    let out = run("linuxcnc-analog", &serpentine(), THICK_MM3, false);
     let text = out.report.to_string();
+    let f = &out.report.feed;
     assert!(
-        text.contains("feed: F3120 mm/min (v = 52.000 mm/s, limited by the dispenser's rate_max)"),
+        text.contains(&format!(
+            "feed: F{} mm/min (v = {:.3} mm/s, limited by the dispenser's rate_max)",
+            f.feed_mm_per_min, f.speed_mm_per_s
+        )),
+        "{text}"
+    );
+    let a = &out.report.amounts;
+    assert!(
+        text.contains(&format!(
+            "amount: bead {:.3} mm³ over 78.000 mm + dwells {:.3} mm³ = 400.000 mm³",
+            a.run_beads_mm3, a.dots_mm3
+        )),
         "{text}"
     );
     assert!(text.contains("[FAIL] corners"), "{text}");
     assert!(text.ends_with("no program: corners failed"), "{text}");
     let json = out.report.to_json();
     assert_eq!(json["passed"], false);
-    assert_eq!(json["feed"]["feed_mm_per_min"], 3120.0);
+    assert_eq!(json["feed"]["feed_mm_per_min"], f.feed_mm_per_min);
     assert_eq!(json["feed"]["limited_by"], "dispenser");
+    assert_eq!(json["kind"], "analog");
     let corners = json["checks"]
         .as_array()
         .unwrap()
@@ -474,15 +536,31 @@ fn the_report_reads_as_text_and_as_json() {
 #[test]
 fn an_exported_program_checks_back_clean_with_the_same_cycle_time() {
     use timplan::machine::program_check::check_program;
-    let out = run("linuxcnc-gantry", &serpentine(), AMOUNT_MM3, true);
+    let out = run("linuxcnc-analog", &serpentine(), THICK_MM3, true);
     let text = out.program.as_deref().unwrap();
-    let (report, path) = check_program(&product("pad"), text, &profile("linuxcnc-gantry")).unwrap();
+    let (report, path) = check_program(&product("pad"), text, &profile("linuxcnc-analog")).unwrap();
     assert!(report.passed(), "{report}");
     assert_eq!(
         (report.strokes, report.feeds_mm_per_min.clone()),
-        (1, vec![3120.0])
+        (1, vec![out.report.feed.feed_mm_per_min])
+    );
+    // The setpoint read back is the one commanded, and then 0 at the end.
+    assert_eq!(
+        report.setpoints,
+        vec![out.report.feed.setpoint.unwrap(), 0.0]
     );
     assert!((report.cycle.total_s - out.report.cycle.total_s).abs() < 1e-12);
+    // The amount read back is the one asked for, and the path the export's.
+    let read = report.bead_mm3 + report.dots_mm3;
+    assert!((read - THICK_MM3).abs() < 1e-3 * THICK_MM3, "{read}");
+    assert_eq!(path.strokes.len(), out.run_path.strokes.len());
+    let (got, want) = (
+        path.lambda_mm3_per_mm.as_ref().unwrap(),
+        out.run_path.lambda_mm3_per_mm.as_ref().unwrap(),
+    );
+    for (g, w) in got[0].iter().zip(&want[0]) {
+        assert!((g - w).abs() < 1e-9 * w, "{g} vs {w}");
+    }
     // Back in product coordinates, from (9, 9) to (31, 21).
     let s = &path.strokes[0];
     assert!((s[0][0] - 9.0).abs() < 1e-9 && (s[0][1] - 9.0).abs() < 1e-9);

@@ -51,11 +51,15 @@ fn shipped_profiles_and_the_example_load_with_their_templates() {
             .unwrap()
             .to_string_lossy()
             .into_owned();
-        assert_eq!(template, p.dialect, "{name}");
+        // The dialect's template, unless the profile names its own.
+        assert!(
+            template == p.dialect || p.template_file.is_some(),
+            "{name}: {template}"
+        );
         assert!(!p.template.text.is_empty());
     }
     let gantry = profile("linuxcnc-gantry");
-    assert_eq!(gantry.dispenser.on, "M64 P0");
+    assert_eq!(gantry.dispenser.on.as_deref(), Some("M64 P0"));
     assert_eq!(gantry.dispenser.on_timing, Timing::Immediate);
     assert_eq!(gantry.dispenser.off_timing, Timing::NextMotion);
     assert_eq!(gantry.motion.max_feed_mm_per_min, 15000.0);

@@ -24,14 +24,16 @@ fn export_ok(p: &Profile, path: &Path, amount: f64, round_corners: bool) -> Expo
 #[test]
 fn every_shipped_profile_writes_the_sample_serpentine() {
     for name in SHIPPED.iter().filter(|n| **n != "fanuc-cell") {
-        let out = export_ok(&profile(name), &serpentine(), AMOUNT_MM3, true);
+        // A thick bead keeps the pumps that run at rate_max slow enough for
+        // arcs of v²/a in the serpentine's 6 mm legs.
+        let out = export_ok(&profile(name), &serpentine(), THICK_MM3, true);
         insta::assert_snapshot!(format!("serpentine_{name}"), out.program.unwrap());
     }
 }
 
 #[test]
 fn the_fanuc_cell_writes_the_sample_serpentine() {
-    let out = export_ok(&profile("fanuc-cell"), &serpentine(), AMOUNT_MM3, true);
+    let out = export_ok(&profile("fanuc-cell"), &serpentine(), THICK_MM3, true);
     insta::assert_snapshot!("serpentine_fanuc-cell", out.program.unwrap());
 }
 
@@ -169,7 +171,12 @@ fn linuxcnc_reads_every_exported_program_as_the_intended_strokes() {
     ];
     for (what, p, path, amount, round) in cases {
         let out = export_ok(&p, &path, amount, round);
-        let dispenser = if p.dispenser.on.starts_with("M3") {
+        let dispenser = if p
+            .dispenser
+            .on
+            .as_deref()
+            .is_some_and(|on| on.starts_with("M3"))
+        {
             Rs274Dispenser::Spindle
         } else {
             Rs274Dispenser::Output(0)

@@ -24,16 +24,18 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<Outcome> {
     let profile = inputs::profile(&args.machine)?;
-    let import = inputs::program(&args.program, &profile)?;
-    let path = import.path.map_points(|p| profile.to_product(p));
+    let (import, as_run) = inputs::program(&args.program, &profile)?;
+    let path = as_run.path;
     let s = &import.summary;
     eprintln!(
-        "{}: {} strokes, {} segments, {:.3} mm, {} dots",
+        "{}: {} strokes, {} segments, {:.3} mm, {} dots; bead {:.3} mm³ + dwells {:.3} mm³",
         args.program.display(),
         path.strokes.len(),
         path.segment_count(),
         path.length_mm(),
-        path.dots.len()
+        path.dots.len(),
+        as_run.bead_mm3,
+        as_run.dots_mm3
     );
     if !s.ignored.is_empty() {
         let words: Vec<String> = s.ignored.iter().map(|(w, n)| format!("{w} ×{n}")).collect();

@@ -3,8 +3,9 @@
 
 use anyhow::{Context, Result, bail};
 use std::path::Path as FsPath;
-use timplan::gcode::import::{Import, import_program};
-use timplan::machine::Profile;
+use timplan::gcode::import::Import;
+use timplan::machine::as_run::AsRun;
+use timplan::machine::{Profile, read_program};
 use timplan::path::Path;
 use timplan::product::Product;
 
@@ -40,16 +41,15 @@ pub fn path_or_program(file: &FsPath, machine: Option<&Profile>) -> Result<Path>
             file.display()
         );
     };
-    Ok(program(file, profile)?
-        .path
-        .map_points(|p| profile.to_product(p)))
+    Ok(program(file, profile)?.1.path)
 }
 
-/// Reads a program under `profile`: canonical moves and what they lay, in
-/// machine coordinates.
-pub fn program(file: &FsPath, profile: &Profile) -> Result<Import> {
-    let bytes = std::fs::read(file).with_context(|| format!("reading {}", file.display()))?;
-    let options = timplan::machine::read_options(profile)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", profile.source.display()))?;
-    import_program(&bytes, &options).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
+/// Reads a program under `profile`: its canonical moves, and the as-run
+/// path they lay (product coordinates; one piece per move, since no
+/// product names a cell here).
+pub fn program(file: &FsPath, profile: &Profile) -> Result<(Import, AsRun)> {
+    let text =
+        std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+    read_program(&text, profile, f64::INFINITY)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
 }

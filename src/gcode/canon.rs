@@ -62,6 +62,19 @@ pub enum Canon {
     Dispenser { on: bool, timing: Timing },
     /// Program end or stop (M0/M1/M2/M30).
     Stop,
+    /// The dispenser's commanded setpoint (LinuxCNC `M68 E0 Q…`, grbl or
+    /// Marlin `S…` with the on code): the profile's calibration turns it
+    /// into a rate (`spec/programs.md`, Dispenser kinds).
+    Setpoint { value: f64 },
+    /// Travel of the pump axis (Marlin `E`, a LinuxCNC `A` or `W`), in the
+    /// axis's units. It rides with the motion that follows it in the same
+    /// block; `alone`: the block moves only the pump, at `feed_per_min`
+    /// axis units per minute, with the head standing still.
+    Pump {
+        travel: f64,
+        alone: bool,
+        feed_per_min: f64,
+    },
 }
 
 /// A canonical action and the program position that caused it.

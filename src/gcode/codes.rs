@@ -137,6 +137,11 @@ pub enum MAction {
     Pause,
     /// M2, M30: the program ends.
     End,
+    /// The profile's setpoint command (`M68` with its selector word).
+    Setpoint,
+    /// Marlin `M83` (`true`) and `M82`: pump-axis words relative or
+    /// absolute, on a profile with a pump axis.
+    PumpRelative(bool),
 }
 
 /// Steps of a block's order of execution (LinuxCNC's list, numbered as there).
@@ -157,7 +162,7 @@ pub fn m_group(m: u32) -> (u32, u32) {
         6 => (6, step::TOOL_CHANGE),
         3..=5 => (7, step::SPINDLE),
         7..=9 => (8, step::COOLANT),
-        62..=66 => (5, step::OUTPUTS),
+        62..=68 => (5, step::OUTPUTS),
         other => (1000 + other, step::USER),
     }
 }
@@ -175,6 +180,12 @@ pub fn m_code(m: u32, p: Option<f64>, options: &ReadOptions) -> Result<MAction, 
     }
     if let Some(code) = options.dispenser_off.iter().find(|c| c.matches(m, p)) {
         return Ok(dispenser(code, false));
+    }
+    if options.setpoint.as_ref().is_some_and(|s| s.m == Some(m)) {
+        return Ok(MAction::Setpoint);
+    }
+    if matches!(m, 82 | 83) && options.pump_axis.is_some() {
+        return Ok(MAction::PumpRelative(m == 83));
     }
     Ok(match m {
         62..=65 => {

@@ -124,6 +124,9 @@ pub fn dispensing(moves: &[Move]) -> Dispensing {
     let mut valve = Valve::default();
     let mut at = [0.0; 3];
     let mut stroke: Option<CanonStroke> = None;
+    // A pump axis moving with the next motion lays material as an open
+    // dispenser does (spec/programs.md, Dispenser kinds: `axis`).
+    let mut pump_moves = false;
     fn finish(stroke: &mut Option<CanonStroke>, out: &mut Dispensing) {
         if let Some(s) = stroke.take().filter(|s| !s.moves.is_empty()) {
             out.strokes.push(s);
@@ -149,11 +152,29 @@ pub fn dispensing(moves: &[Move]) -> Dispensing {
             Canon::Stop => {
                 finish(&mut stroke, &mut out);
             }
+            Canon::Pump {
+                travel,
+                alone: false,
+                ..
+            } => pump_moves = *travel >= 0.0,
+            Canon::Pump {
+                travel,
+                alone: true,
+                feed_per_min,
+            } => {
+                if *travel > 0.0 && *feed_per_min > 0.0 {
+                    out.dots.push(CanonDot {
+                        at,
+                        seconds: travel / (feed_per_min / 60.0),
+                        pos: m.pos,
+                    });
+                }
+            }
             canon => {
                 if !moves_head(at, canon) {
                     continue;
                 }
-                let open = valve.start_motion();
+                let open = valve.start_motion() || std::mem::take(&mut pump_moves);
                 let to = end_point(canon).unwrap_or(at);
                 match canon {
                     Canon::Line {
@@ -183,7 +204,7 @@ pub fn dispensing(moves: &[Move]) -> Dispensing {
                     }
                 }
                 at = to;
-                if !valve.is_open() {
+                if !valve.is_open() && !open {
                     finish(&mut stroke, &mut out);
                 }
             }

@@ -93,6 +93,10 @@ struct Interpreter<'o> {
     motion: Option<Motion>,
     feed_mm_per_min: f64,
     valve: Valve,
+    /// The pump axis's position (its own units) and whether its words are
+    /// relative (Marlin `M83`).
+    pump_pos: f64,
+    pump_relative: bool,
     moves: Vec<Move>,
     summary: ReadSummary,
 }
@@ -110,6 +114,8 @@ impl<'o> Interpreter<'o> {
             motion: None,
             feed_mm_per_min: 0.0,
             valve: Valve::default(),
+            pump_pos: 0.0,
+            pump_relative: false,
             moves: Vec::new(),
             summary: ReadSummary::default(),
         }
@@ -145,7 +151,7 @@ impl<'o> Interpreter<'o> {
         };
         let is_arc = matches!(motion, Some(Motion::Arc { .. }));
         let dwell_x = dwell && self.options.dwell == DwellWords::XSecondsPMilliseconds;
-        modal::check_words_are_used(&w, motion, dwell, dwell_x)?;
+        modal::check_words_are_used(&w, motion, dwell, dwell_x, self.options)?;
 
         // Feed (LinuxCNC reads F before G20/G21 of the same block, grbl
         // after: refuse the one case where they differ).
@@ -161,10 +167,22 @@ impl<'o> Interpreter<'o> {
             }
             self.feed_mm_per_min = f.value * self.units.mm();
         }
+        // A setpoint carried by the S word alone (grbl's modal spindle
+        // speed) is set here, before the M codes switch (LinuxCNC's order).
+        let modal_setpoint = self
+            .options
+            .setpoint
+            .as_ref()
+            .filter(|sp| sp.m.is_none())
+            .and_then(|sp| w.get(sp.word));
+        if let Some(word) = modal_setpoint {
+            self.emit(Canon::Setpoint { value: word.value }, word.pos);
+        }
         let s_used =
             w.m.iter()
                 .any(|(a, _, _)| matches!(a, MAction::Dispenser { uses_s: true, .. }))
-                || (dwell && self.options.dwell == DwellWords::PMillisecondsSSeconds);
+                || (dwell && self.options.dwell == DwellWords::PMillisecondsSSeconds)
+                || modal_setpoint.is_some_and(|word| word.letter == 'S');
         if w.get('S').is_some() && !s_used {
             self.ignore("S");
         }
@@ -183,6 +201,25 @@ impl<'o> Interpreter<'o> {
                     word.pos,
                 ),
                 MAction::Ignored(name) => self.ignore(name.clone()),
+                MAction::Setpoint => {
+                    let sp = self.options.setpoint.as_ref();
+                    let letter = sp.map_or('Q', |sp| sp.word);
+                    let selector = sp.and_then(|sp| sp.selector);
+                    if let Some((l, want)) = selector
+                        && w.get(l).map(|x| x.value) != Some(want)
+                    {
+                        self.ignore(format!("M{m} ({l} other than {want})", m = word.value));
+                        continue;
+                    }
+                    let Some(value) = w.get(letter) else {
+                        return Err(GcodeError::invalid(
+                            word.pos,
+                            format!("the setpoint command needs its value {letter}"),
+                        ));
+                    };
+                    self.emit(Canon::Setpoint { value: value.value }, value.pos);
+                }
+                MAction::PumpRelative(relative) => self.pump_relative = *relative,
                 MAction::Pause | MAction::End => {}
             }
         }
@@ -221,9 +258,11 @@ impl<'o> Interpreter<'o> {
             }
         }
         self.motion = motion;
+        let pump_given = self.options.pump_axis.and_then(|l| w.get(l));
         let axis_given = ['X', 'Y', 'Z']
             .iter()
-            .any(|l| w.get(*l).is_some() && !(dwell_x && *l == 'X'));
+            .any(|l| w.get(*l).is_some() && !(dwell_x && *l == 'X'))
+            || pump_given.is_some();
         let offsets_given = ['I', 'J', 'K'].iter().any(|l| w.get(*l).is_some());
         let moves = axis_given || (is_arc && (offsets_given || w.get('R').is_some()));
         if let Some(m) = motion.filter(|_| moves) {
@@ -290,6 +329,10 @@ impl<'o> Interpreter<'o> {
         block: &Block,
     ) -> Result<(), GcodeError> {
         let to = self.target(w, dwell_x);
+        let pump = self.options.pump_axis.and_then(|l| w.get(l));
+        let head_moves = ['X', 'Y', 'Z']
+            .iter()
+            .any(|l| w.get(*l).is_some() && !(dwell_x && *l == 'X'));
         let at = w
             .g(1)
             .map(|(_, word)| word.pos)
@@ -313,6 +356,38 @@ impl<'o> Interpreter<'o> {
             }
             if self.valve.open_for_next_motion() && !(self.known[0] && self.known[1]) {
                 return Err(GcodeError::refused(at, Construct::UnknownStart));
+            }
+        }
+        if let Some(word) = pump {
+            let travel = if self.pump_relative || self.incremental {
+                word.value
+            } else {
+                word.value - self.pump_pos
+            };
+            self.pump_pos = if self.pump_relative || self.incremental {
+                self.pump_pos + travel
+            } else {
+                word.value
+            };
+            if !head_moves && motion != Motion::Line {
+                return Err(GcodeError::invalid(
+                    word.pos,
+                    format!(
+                        "{} alone moves only the pump: write it with G1 and a feed",
+                        word.letter
+                    ),
+                ));
+            }
+            self.emit(
+                Canon::Pump {
+                    travel,
+                    alone: !head_moves,
+                    feed_per_min: self.feed_mm_per_min / self.units.mm(),
+                },
+                word.pos,
+            );
+            if !head_moves {
+                return Ok(());
             }
         }
         let canon = match motion {

@@ -1,7 +1,8 @@
-//! G-code: the parser (words with positions), the modal interpreter into
-//! canonical moves, and the emitter that renders programs through templates.
-//! Importer and emitter meet in the canonical moves of `canon`, not in text
-//! (`spec/programs.md`).
+//! G-code, the language alone: the parser (words with positions), the modal
+//! interpreter into canonical moves, and what those moves lay. It depends on
+//! nothing above it; the emitter, which renders a machine plan, lives in
+//! `machine::emit`. Importer and emitter meet in the canonical moves of
+//! `canon`, not in text (`spec/programs.md`).
 //!
 //! Reading a program: `parse` (text → blocks of words), `interp` (blocks →
 //! canonical moves under `options::ReadOptions`), `import` (moves → strokes,
@@ -11,7 +12,6 @@
 pub mod arc;
 pub mod canon;
 pub mod codes;
-pub mod emit;
 pub mod error;
 pub mod import;
 pub mod interp;

@@ -99,7 +99,25 @@ pub(crate) fn sort_words<'b>(
                 }
             }
             'A' | 'B' | 'C' | 'U' | 'V' | 'W' | 'E' => {
-                return Err(GcodeError::refused(w.pos, Construct::Axis(w.letter)));
+                // The profile's pump axis, or its setpoint command's selector
+                // (`M68 E0`), are words of this machine; other axes are refused.
+                let selector = options
+                    .setpoint
+                    .as_ref()
+                    .and_then(|s| s.selector)
+                    .is_some_and(|(l, _)| l == w.letter);
+                if options.pump_axis != Some(w.letter) && !selector {
+                    return Err(GcodeError::refused(w.pos, Construct::Axis(w.letter)));
+                }
+                if let Some(first) = words.letters.insert(w.letter, w) {
+                    return Err(GcodeError::invalid(
+                        w.pos,
+                        format!(
+                            "a second {} word in one block (the first is at column {})",
+                            w.letter, first.pos.column
+                        ),
+                    ));
+                }
             }
             other => return Err(GcodeError::refused(w.pos, Construct::Letter(other))),
         }
@@ -114,14 +132,20 @@ pub(crate) fn check_words_are_used(
     motion: Option<Motion>,
     dwell: bool,
     dwell_x: bool,
+    options: &ReadOptions,
 ) -> Result<(), GcodeError> {
     let is_arc = matches!(motion, Some(Motion::Arc { .. }));
+    let setpoint = w.m.iter().any(|(a, _, _)| matches!(a, MAction::Setpoint));
+    let setpoint_word = options.setpoint.as_ref().map(|s| s.word);
     let path_control = matches!(w.g(13), Some((GCode::PathControl(610 | 640), _)));
     let m_uses_p = w.m.iter().any(|(a, m, _)| {
         matches!(a, MAction::Dispenser { uses_p: true, .. }) || (62..=65).contains(m)
     });
     for (letter, word) in &w.letters {
         let used = match letter {
+            l if options.pump_axis == Some(*l) => motion.is_some(),
+            l if setpoint && (setpoint_word == Some(*l)) => true,
+            'E' => setpoint,
             'X' if dwell_x => true,
             'X' | 'Y' | 'Z' => motion.is_some(),
             'I' | 'J' | 'K' | 'R' => is_arc,
@@ -136,7 +160,8 @@ pub(crate) fn check_words_are_used(
                 'I' | 'J' | 'K' | 'R' => "an arc (G2, G3)",
                 'P' => "G4, G2/G3, G61/G64 or M62 to M65",
                 'Q' => "G64",
-                _ => "G43",
+                'H' => "G43",
+                _ => "its command",
             };
             return Err(GcodeError::invalid(
                 word.pos,

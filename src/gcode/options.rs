@@ -59,6 +59,16 @@ impl DispenserCode {
     }
 }
 
+/// How a program commands the dispenser's setpoint: the `word` (`Q`, `S`)
+/// of the M code `m` (`M68 E0 Q…`, with the `selector` word `E0`), or,
+/// when `m` is `None`, the word wherever it stands (grbl's modal `S`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetpointWord {
+    pub m: Option<u32>,
+    pub selector: Option<(char, f64)>,
+    pub word: char,
+}
+
 /// Everything the reader needs to know about the machine.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReadOptions {
@@ -79,6 +89,10 @@ pub struct ReadOptions {
     /// Largest distance (mm) between an arc and the chords it is cut into
     /// when a `Path` is made (`spec/programs.md`: 0.01 mm by default).
     pub chord_tolerance_mm: f64,
+    /// An analog dispenser's setpoint, read as `Canon::Setpoint`.
+    pub setpoint: Option<SetpointWord>,
+    /// The letter of a pump axis (`E`, `A`, `W`), read as `Canon::Pump`.
+    pub pump_axis: Option<char>,
 }
 
 /// A dispenser command string that cannot be used.
@@ -102,6 +116,8 @@ impl ReadOptions {
             block_delete: false,
             default_units: Units::Mm,
             chord_tolerance_mm: 0.01,
+            setpoint: None,
+            pump_axis: None,
         }
     }
 

@@ -46,6 +46,8 @@ pub fn read_output(text: &str, dispenser: Rs274Dispenser) -> Result<Rs274Output,
     let mut feed = 0.0;
     let mut plane: Option<Plane> = None;
     let mut at = [0.0; 3];
+    // The A axis, read as the pump axis: its travel becomes `Canon::Pump`.
+    let mut a_axis = 0.0;
     let mut messages = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let pos = SourcePos {
@@ -103,10 +105,30 @@ pub fn read_output(text: &str, dispenser: Rs274Dispenser) -> Result<Rs274Output,
                 None
             }
             "STRAIGHT_TRAVERSE" => Some(Canon::Rapid { to: mm(&need(3)?) }),
-            "STRAIGHT_FEED" => Some(Canon::Line {
-                to: mm(&need(3)?),
-                feed_mm_per_min: feed,
-            }),
+            "STRAIGHT_FEED" => {
+                let v = need(3)?;
+                let to = mm(&v);
+                if let Some(&a) = v.get(3).filter(|a| **a != a_axis) {
+                    let alone = to == at;
+                    out.moves.push(Move {
+                        canon: Canon::Pump {
+                            travel: a - a_axis,
+                            alone,
+                            feed_per_min: feed / unit_mm,
+                        },
+                        pos,
+                    });
+                    a_axis = a;
+                    if alone {
+                        continue;
+                    }
+                }
+                Some(Canon::Line {
+                    to,
+                    feed_mm_per_min: feed,
+                })
+            }
+            "SET_AUX_OUTPUT_VALUE" => Some(Canon::Setpoint { value: need(2)?[1] }),
             "ARC_FEED" => Some(arc_feed(&need(6)?, plane, unit_mm, feed, at)),
             "DWELL" => Some(Canon::Dwell {
                 seconds: need(1)?[0],

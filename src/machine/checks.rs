@@ -61,32 +61,91 @@ pub fn path(path: &Path, notes: &mut Vec<String>) -> Check {
     )
 }
 
-/// Step 2: the pump rate `λ·v` inside the rate window.
-pub fn rate(feed: &Feed, profile: &Profile) -> Check {
-    let d = &profile.dispenser;
-    if feed.within_window(profile) {
-        return Check::from_violations::<String>(
-            "rate window",
-            &[],
-            format!(
-                "pump at {:.3} mm³/s, inside rate_min..rate_max = {}..{} mm³/s",
-                feed.pump_rate_mm3_per_s, d.rate_min_mm3_per_s, d.rate_max_mm3_per_s
-            ),
-            String::new(),
-        );
+/// The bead (centre line ± bead_width/2) must stay on the product's
+/// domain: past its edge the material lands on the fixture. Judged on the
+/// as-run path (product coordinates).
+pub fn domain(run: &Path, product: &crate::product::Product) -> Check {
+    let half = product.process.bead_width_mm / 2.0;
+    let (w, h) = (product.domain.width, product.domain.height);
+    let tol = 1e-9;
+    let mut problems = Vec::new();
+    for (i, s) in run.strokes.iter().enumerate() {
+        let worst = s
+            .iter()
+            .map(|p| {
+                let out = (half - p[0])
+                    .max(p[0] + half - w)
+                    .max(half - p[1])
+                    .max(p[1] + half - h);
+                (out, *p)
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((out, p)) = worst.filter(|(out, _)| *out > tol) {
+            problems.push(format!(
+                "strokes[{i}]: the bead reaches {out:.3} mm past the domain's edge at \
+                 ({:.3}, {:.3}) (domain [0, {w}] × [0, {h}] mm, bead width {} mm)",
+                p[0], p[1], product.process.bead_width_mm
+            ));
+        }
     }
     Check::from_violations(
+        "domain",
+        &problems,
+        "the bead stays on the product".into(),
+        "the bead leaves the product's domain".into(),
+    )
+}
+
+/// The amount is what was asked (spec/programs.md, Dispenser kinds): bead
+/// plus dots within 0.1 % of it.
+pub fn amount(run: &super::as_run::AsRun, requested_mm3: f64) -> Check {
+    let total = run.total_mm3();
+    let problems: Vec<String> = ((total - requested_mm3).abs() > 1e-3 * requested_mm3)
+        .then(|| {
+            format!(
+                "bead {:.3} mm³ + dwells {:.3} mm³ = {total:.3} mm³, not the {requested_mm3:.3} mm³ \
+                 asked for{}",
+                run.bead_mm3,
+                run.dots_mm3,
+                if run.dots_mm3 >= requested_mm3 {
+                    " (the dwells alone lay more: shorten pre_flow/post_flow)"
+                } else {
+                    ""
+                }
+            )
+        })
+        .into_iter()
+        .collect();
+    Check::from_violations(
+        "amount",
+        &problems,
+        format!(
+            "bead {:.3} mm³ + dwells {:.3} mm³ = {total:.3} mm³",
+            run.bead_mm3, run.dots_mm3
+        ),
+        "the program does not lay the amount asked for".into(),
+    )
+}
+
+/// Step 2: the pump rate inside the rate window (a valve's feed inside
+/// the feed range).
+pub fn rate(feed: &Feed, profile: &Profile) -> Check {
+    let d = &profile.dispenser;
+    let problems: Vec<String> = feed.problem(profile).into_iter().collect();
+    Check::from_violations(
         "rate window",
-        &[format!(
-            "λ = {:.4} mm³/mm at the fastest feed F{} (v = {:.3} mm/s) needs {:.3} mm³/s, below rate_min = {} mm³/s",
-            feed.lambda_mm3_per_mm,
-            feed.feed_mm_per_min,
-            feed.speed_mm_per_s,
+        &problems,
+        format!(
+            "pump at {:.3} mm³/s{}, F{} mm/min",
             feed.pump_rate_mm3_per_s,
-            d.rate_min_mm3_per_s
-        )],
-        String::new(),
-        "bead too thin for this dispenser".into(),
+            feed.setpoint
+                .map_or(String::new(), |q| format!(" (setpoint {q})")),
+            feed.feed_mm_per_min,
+        ),
+        format!(
+            "this bead does not fit the dispenser (rate {}..{} mm³/s)",
+            d.rate_min_mm3_per_s, d.rate_max_mm3_per_s
+        ),
     )
 }
 

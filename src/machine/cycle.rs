@@ -1,6 +1,7 @@
 //! Cycle time (`spec/programs.md` step 8), planned as a motion controller
 //! does: consecutive feed moves blend through junction speeds from the
-//! deviation model (and arcs are held to `sqrt(a·r)`), a backward and a
+//! deviation model (and arcs are held to the controller's arc-speed law,
+//! `sqrt(ratio·a·r)`), a backward and a
 //! forward pass keep every speed change within `max_accel`, each move is a
 //! trapezoid or a triangle; rapids (Z moves included) run rest to rest at
 //! `rapid_feed`, dwells last their time.
@@ -42,34 +43,75 @@ pub fn move_time(len: f64, v0: f64, v1: f64, vmax: f64, a: f64) -> f64 {
     }
 }
 
+/// Time to cover the first `s` mm of a move of `len` mm planned as in
+/// `move_time` (entering at `v0`, leaving at `v1`, at most `vmax`): what
+/// the as-run path integrates piece by piece.
+pub fn time_to(s: f64, len: f64, v0: f64, v1: f64, vmax: f64, a: f64) -> f64 {
+    if len <= 0.0 || s <= 0.0 {
+        return 0.0;
+    }
+    let s = s.min(len);
+    let peak = ((2.0 * a * len + v0 * v0 + v1 * v1) / 2.0).sqrt().min(vmax);
+    let accel_end = ((peak * peak - v0 * v0) / (2.0 * a)).clamp(0.0, len);
+    let decel_start = (len - (peak * peak - v1 * v1) / (2.0 * a))
+        .min(len)
+        .max(accel_end);
+    if s <= accel_end {
+        return ((v0 * v0 + 2.0 * a * s).sqrt() - v0) / a;
+    }
+    let cruise_from = (peak - v0).max(0.0) / a;
+    if s <= decel_start {
+        return cruise_from + (s - accel_end) / peak;
+    }
+    let at = (peak * peak - 2.0 * a * (s - decel_start)).max(0.0).sqrt();
+    cruise_from + (decel_start - accel_end) / peak + (peak - at) / a
+}
+
+/// A feed move as planned: its length, the speeds it enters and leaves
+/// with, and the fastest it may run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Planned {
+    pub len: f64,
+    pub v0: f64,
+    pub v1: f64,
+    pub cruise: f64,
+}
+
+impl Planned {
+    pub fn time(&self, a: f64) -> f64 {
+        move_time(self.len, self.v0, self.v1, self.cruise, a)
+    }
+
+    /// Time over `[s0, s1]` mm of the move.
+    pub fn time_between(&self, s0: f64, s1: f64, a: f64) -> f64 {
+        let t = |s| time_to(s, self.len, self.v0, self.v1, self.cruise, a);
+        t(s1) - t(s0)
+    }
+}
+
 /// A feed move reduced to what the planner needs.
 struct Piece {
+    index: usize,
     len: f64,
     cruise: f64,
     arrive: Option<[f64; 2]>,
     leave: Option<[f64; 2]>,
 }
 
-/// The time of `moves` from move `from_move` on (the moves before it start
-/// from an unknown position).
-pub fn cycle_time(moves: &[Canon], profile: &Profile, from_move: usize) -> CycleTime {
+/// The planned speeds of every feed move (`None` for the other moves), as
+/// a motion controller blends them: junction speeds from the deviation
+/// model, arcs capped by the controller's arc-speed law, a backward and a
+/// forward pass keeping every change within `max_accel`, at rest at the
+/// ends of each chain (rapids, dwells, immediate switches and stops break
+/// the chain). The moves start at `plan::START`.
+pub fn plan_speeds(moves: &[Canon], profile: &Profile) -> Vec<Option<Planned>> {
     let a = profile.motion.max_accel_mm_per_s2;
+    let arc_a = profile.arc_accel_mm_per_s2();
     let delta = profile.motion.junction_deviation_mm;
-    let rapid = profile.motion.rapid_feed_mm_per_min / 60.0;
-    let mut t = CycleTime {
-        total_s: 0.0,
-        feed_s: 0.0,
-        rapid_s: 0.0,
-        dwell_s: 0.0,
-    };
+    let mut out = vec![None; moves.len()];
     let mut at = super::plan::START;
     let mut chain: Vec<Piece> = Vec::new();
-    let flush = |chain: &mut Vec<Piece>, t: &mut CycleTime| {
-        t.feed_s += chain_time(chain, a, delta);
-        chain.clear();
-    };
-    for (i, canon) in moves.iter().enumerate() {
-        let counted = i >= from_move;
+    for (index, canon) in moves.iter().enumerate() {
         match *canon {
             Canon::Line {
                 to,
@@ -78,8 +120,9 @@ pub fn cycle_time(moves: &[Canon], profile: &Profile, from_move: usize) -> Cycle
                 let d = [to[0] - at[0], to[1] - at[1], to[2] - at[2]];
                 let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                 let dir = unit([d[0], d[1]]);
-                if counted && len > 1e-12 {
+                if len > 1e-12 {
                     chain.push(Piece {
+                        index,
                         len,
                         cruise: feed_mm_per_min / 60.0,
                         arrive: dir,
@@ -99,10 +142,11 @@ pub fn cycle_time(moves: &[Canon], profile: &Profile, from_move: usize) -> Cycle
                 let r = dist(from, center);
                 let len = arc::plane_length(from, [to[0], to[1]], center, clockwise, turns)
                     .hypot(to[2] - at[2]);
-                // Centripetal acceleration v²/r stays within max_accel.
-                let cruise = (feed_mm_per_min / 60.0).min((a * r).sqrt());
-                if counted && len > 1e-12 {
+                // The controller's arc-speed law (spec/programs.md, safe start).
+                let cruise = (feed_mm_per_min / 60.0).min((arc_a * r).sqrt());
+                if len > 1e-12 {
                     chain.push(Piece {
+                        index,
                         len,
                         cruise,
                         arrive: arc_tangent(from, center, clockwise),
@@ -127,56 +171,49 @@ pub fn cycle_time(moves: &[Canon], profile: &Profile, from_move: usize) -> Cycle
                     .sqrt();
                     from = p;
                 }
-                if counted && len > 1e-12 {
-                    flush(&mut chain, &mut t);
+                flush(&mut chain, &mut out, a, delta);
+                if len > 1e-12 {
                     chain.push(Piece {
+                        index,
                         len,
                         cruise: feed_mm_per_min / 60.0,
                         arrive: None,
                         leave: None,
                     });
-                    flush(&mut chain, &mut t);
                 }
+                flush(&mut chain, &mut out, a, delta);
                 at = to;
             }
-            // A synchronised switch rides along with the motion: no stop.
+            // A synchronised switch rides along with the motion, and a
+            // setpoint or the pump words of the next move do not stop it.
             Canon::Dispenser {
                 timing: Timing::NextMotion,
                 ..
-            } => {}
+            }
+            | Canon::Setpoint { .. }
+            | Canon::Pump { alone: false, .. } => {}
             Canon::Rapid { to } => {
-                flush(&mut chain, &mut t);
-                let len =
-                    ((to[0] - at[0]).powi(2) + (to[1] - at[1]).powi(2) + (to[2] - at[2]).powi(2))
-                        .sqrt();
-                if counted {
-                    t.rapid_s += move_time(len, 0.0, 0.0, rapid, a);
-                }
+                flush(&mut chain, &mut out, a, delta);
                 at = to;
             }
-            Canon::Dwell { seconds } => {
-                flush(&mut chain, &mut t);
-                if counted {
-                    t.dwell_s += seconds;
-                }
-            }
-            Canon::Dispenser {
+            Canon::Dwell { .. }
+            | Canon::Pump { alone: true, .. }
+            | Canon::Dispenser {
                 timing: Timing::Immediate,
                 ..
             }
-            | Canon::Stop => flush(&mut chain, &mut t),
+            | Canon::Stop => flush(&mut chain, &mut out, a, delta),
         }
     }
-    flush(&mut chain, &mut t);
-    t.total_s = t.feed_s + t.rapid_s + t.dwell_s;
-    t
+    flush(&mut chain, &mut out, a, delta);
+    out
 }
 
-/// Time of a chain of blended feed moves that starts and ends at rest.
-fn chain_time(chain: &[Piece], a: f64, delta: f64) -> f64 {
+/// Plans a chain of blended feed moves that starts and ends at rest.
+fn flush(chain: &mut Vec<Piece>, out: &mut [Option<Planned>], a: f64, delta: f64) {
     let n = chain.len();
     if n == 0 {
-        return 0.0;
+        return;
     }
     // junction[k]: speed between piece k-1 and piece k; at rest at both ends.
     let mut junction = vec![0.0; n + 1];
@@ -195,11 +232,56 @@ fn chain_time(chain: &[Piece], a: f64, delta: f64) -> f64 {
         junction[k] =
             junction[k].min((junction[k - 1].powi(2) + 2.0 * a * chain[k - 1].len).sqrt());
     }
-    chain
-        .iter()
-        .enumerate()
-        .map(|(k, p)| move_time(p.len, junction[k], junction[k + 1], p.cruise, a))
-        .sum()
+    for (k, p) in chain.iter().enumerate() {
+        out[p.index] = Some(Planned {
+            len: p.len,
+            v0: junction[k],
+            v1: junction[k + 1],
+            cruise: p.cruise,
+        });
+    }
+    chain.clear();
+}
+
+/// The time of `moves` from move `from_move` on (the moves before it start
+/// from an unknown position).
+pub fn cycle_time(moves: &[Canon], profile: &Profile, from_move: usize) -> CycleTime {
+    let a = profile.motion.max_accel_mm_per_s2;
+    let rapid = profile.motion.rapid_feed_mm_per_min / 60.0;
+    let speeds = plan_speeds(moves, profile);
+    let mut t = CycleTime {
+        total_s: 0.0,
+        feed_s: 0.0,
+        rapid_s: 0.0,
+        dwell_s: 0.0,
+    };
+    let mut at = super::plan::START;
+    for (i, canon) in moves.iter().enumerate() {
+        let counted = i >= from_move;
+        if let (Some(p), true) = (&speeds[i], counted) {
+            t.feed_s += p.time(a);
+        }
+        match *canon {
+            Canon::Rapid { to } if counted => {
+                let len = dist3(at, to);
+                t.rapid_s += move_time(len, 0.0, 0.0, rapid, a);
+            }
+            Canon::Dwell { seconds } if counted => t.dwell_s += seconds,
+            Canon::Pump {
+                travel,
+                alone: true,
+                feed_per_min,
+            } if counted && feed_per_min > 0.0 => t.dwell_s += travel.abs() / (feed_per_min / 60.0),
+            _ => {}
+        }
+        at = crate::gcode::import::end_point(canon).unwrap_or(at);
+    }
+    t.total_s = t.feed_s + t.rapid_s + t.dwell_s;
+    t
+}
+
+fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
 }
 
 #[cfg(test)]

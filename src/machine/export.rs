@@ -5,20 +5,21 @@
 //! when every check passed; nothing here writes a file except
 //! `write_program`, on the caller's word.
 
+use super::as_run::{AsRun, AsRunError, as_run};
 use super::checks;
 use super::corners::{round_corners, slow_corners};
 use super::cycle::cycle_time;
+use super::emit::{Corruption, EmitError, Emitted, emit};
 use super::envelope::check_envelope;
 use super::feed::choose_feed;
 use super::geometry::RunStroke;
 use super::keepout::{check_keepout, taboo_zones};
-use super::plan::{self, PlannedMove, ProgramPlan};
+use super::plan::{PlannedMove, ProgramPlan};
 use super::profile::Profile;
 use super::report::{Amounts, ExportReport};
 use super::segments::{short_segments, stitch_points, stitch_problems};
 use super::selfcheck::self_check;
 use crate::gcode::canon::Canon;
-use crate::gcode::emit::{Corruption, EmitError, emit};
 use crate::path::Path;
 use crate::product::Product;
 
@@ -50,8 +51,8 @@ pub struct ExportOptions {
 pub struct ExportOutcome {
     pub report: ExportReport,
     /// The path as the machine runs it, in product coordinates, for the
-    /// model: rounded corners cut into chords (≤ 0.01 mm), the constant `λ`
-    /// per segment, and a dot for each dwell with the dispenser open.
+    /// model (`as_run`): pieces of at most cell/4 with their planned
+    /// amounts, and a dot for each pre- and post-flow.
     pub run_path: Path,
     /// The canonical moves the program makes, machine coordinates.
     pub moves: Vec<PlannedMove>,
@@ -68,6 +69,8 @@ pub enum ExportError {
     Amount(f64),
     #[error(transparent)]
     Emit(#[from] EmitError),
+    #[error("the program's own moves: {0}")]
+    AsRun(AsRunError),
 }
 
 /// Writes a program that passed every check: atomically, and over an
@@ -80,6 +83,187 @@ pub fn write_program(
     crate::fsio::write_atomic(file, text.as_bytes(), force)
 }
 
+/// What the machine will run for a path: the feed that lays the requested
+/// amount, the strokes after corner rounding, the program's moves and the
+/// as-run path. `export` checks this; the optimizer may score it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunPlan {
+    pub feed: super::feed::Feed,
+    /// Strokes in product coordinates, after rounding.
+    pub run: Vec<RunStroke>,
+    pub slow: Vec<super::corners::SlowCorner>,
+    pub rounded: Vec<super::corners::RoundedCorner>,
+    pub unrounded: Vec<super::corners::UnroundedCorner>,
+    pub emitted: Emitted,
+    pub as_run: AsRun,
+}
+
+/// Iterations of the amount solve; each changes the bead by the ratio of
+/// what was asked to what was laid, and converges in two or three.
+const AMOUNT_ITERATIONS: usize = 8;
+
+/// Plans how `profile` runs `path` laying `amount_mm3` (spec/programs.md,
+/// Dispenser kinds: bead plus dwell dots is the amount, so the dots come
+/// out of the bead): the bead `λ` is solved so that the as-run path lays
+/// the amount, corners are rounded on request at the feed found, and the
+/// program is rendered. Errors only when nothing can be planned at all.
+pub fn plan_run(
+    product: &Product,
+    path: &Path,
+    amount_mm3: f64,
+    profile: &Profile,
+    opts: &ExportOptions,
+) -> Result<RunPlan, ExportError> {
+    if !(amount_mm3.is_finite() && amount_mm3 > 0.0) {
+        return Err(ExportError::Amount(amount_mm3));
+    }
+    if path.strokes.is_empty() {
+        return Err(ExportError::NothingToDispense(
+            "the path has no strokes".into(),
+        ));
+    }
+    let length_mm = path.length_mm();
+    if !(length_mm > 0.0) {
+        return Err(ExportError::NothingToDispense(format!(
+            "the path's strokes have no length ({length_mm} mm)"
+        )));
+    }
+    let piece_mm = product.domain.cell / 4.0;
+    let sharp: Vec<RunStroke> = path
+        .strokes
+        .iter()
+        .map(|s| RunStroke::from_polyline(s))
+        .collect();
+    let first = solve(
+        product,
+        &sharp,
+        amount_mm3 / length_mm,
+        amount_mm3,
+        profile,
+        opts,
+        piece_mm,
+    )?;
+    let m = &profile.motion;
+    let slow = slow_corners(
+        &path.strokes,
+        first.0.speed_mm_per_s,
+        m.max_accel_mm_per_s2,
+        m.junction_deviation_mm,
+        m.min_corner_speed_ratio,
+    );
+    if !opts.round_corners {
+        let (feed, emitted, as_run) = first;
+        return Ok(RunPlan {
+            feed,
+            run: sharp,
+            slow,
+            rounded: Vec::new(),
+            unrounded: Vec::new(),
+            emitted,
+            as_run,
+        });
+    }
+    // Arcs of radius v²/a at the feed found; where taking the dots out of
+    // the bead speeds the head up, round again for the faster feed.
+    let mut speed = first.0.speed_mm_per_s;
+    let mut lambda = first.0.lambda_mm3_per_mm;
+    let round_solve = |speed: f64, lambda: f64| -> Result<_, ExportError> {
+        let r = round_corners(
+            &path.strokes,
+            &slow,
+            speed,
+            profile.arc_accel_mm_per_s2(),
+            &stitch_points(product),
+            m.min_segment_mm,
+        );
+        let solved = solve(
+            product, &r.strokes, lambda, amount_mm3, profile, opts, piece_mm,
+        )?;
+        Ok((r, solved))
+    };
+    let (mut r, mut solved) = round_solve(speed, lambda)?;
+    for _ in 0..3 {
+        if solved.0.speed_mm_per_s <= speed * (1.0 + 1e-9) {
+            break;
+        }
+        speed = solved.0.speed_mm_per_s;
+        lambda = solved.0.lambda_mm3_per_mm;
+        (r, solved) = round_solve(speed, lambda)?;
+    }
+    let (feed, emitted, as_run) = solved;
+    Ok(RunPlan {
+        feed,
+        run: r.strokes,
+        slow,
+        rounded: r.rounded,
+        unrounded: r.unrounded,
+        emitted,
+        as_run,
+    })
+}
+
+/// The bead that makes the as-run path lay `amount_mm3` over `run`.
+fn solve(
+    product: &Product,
+    run: &[RunStroke],
+    mut lambda: f64,
+    amount_mm3: f64,
+    profile: &Profile,
+    opts: &ExportOptions,
+    piece_mm: f64,
+) -> Result<(super::feed::Feed, Emitted, AsRun), ExportError> {
+    let strokes: Vec<RunStroke> = run
+        .iter()
+        .map(|s| s.mapped(|p| profile.to_machine(p)))
+        .collect();
+    let mut best: Option<(f64, (super::feed::Feed, Emitted, AsRun))> = None;
+    let mut previous: Option<(f64, f64)> = None;
+    for _ in 0..AMOUNT_ITERATIONS {
+        let Some(feed) = choose_feed(lambda, profile) else {
+            break;
+        };
+        let plan = ProgramPlan {
+            product_name: product.name.clone(),
+            notes: opts.notes.clone(),
+            strokes: strokes.clone(),
+            feed,
+        };
+        let emitted = emit(&plan, profile, opts.corruption.as_ref())?;
+        let canon: Vec<Canon> = emitted.moves.iter().map(|m| m.canon.clone()).collect();
+        let as_run = as_run(&canon, profile, piece_mm).map_err(ExportError::AsRun)?;
+        // total(λ) is close to proportional, so the first step scales λ
+        // by the ratio; then secant steps take the dwells' share (fixed for
+        // a valve, proportional for a pump whose rate follows λ) into account.
+        let total = as_run.total_mm3();
+        let miss = (total - amount_mm3).abs();
+        let done = miss <= 1e-7 * amount_mm3;
+        let next = match previous {
+            Some((l0, t0)) if total != t0 => {
+                lambda + (amount_mm3 - total) * (lambda - l0) / (total - t0)
+            }
+            _ => lambda * amount_mm3 / total,
+        };
+        previous = Some((lambda, total));
+        // Keep the closest: an amount the machine cannot lay (dwells or
+        // ramps alone lay more) ends at the nearest it can, and the amount
+        // check says so.
+        if best.as_ref().is_none_or(|(m, _)| miss < *m) {
+            best = Some((miss, (feed, emitted, as_run)));
+        }
+        if done {
+            break;
+        }
+        lambda = if next.is_finite() && next > 0.0 {
+            next
+        } else {
+            lambda / 4.0
+        };
+    }
+    best.map(|(_, b)| b).ok_or_else(|| {
+        ExportError::NothingToDispense(format!("no bead lays {amount_mm3} mm³ on this machine"))
+    })
+}
+
 /// Turns `path` into a program for `profile`, laying `amount_mm3` over it
 /// (the caller's amount; the model's default is `A_cool × design gap ×
 /// amount_factor`, spec/model.md §2), and checks it.
@@ -90,56 +274,29 @@ pub fn export(
     profile: &Profile,
     opts: &ExportOptions,
 ) -> Result<ExportOutcome, ExportError> {
-    if !(amount_mm3.is_finite() && amount_mm3 > 0.0) {
-        return Err(ExportError::Amount(amount_mm3));
-    }
-    if path.strokes.is_empty() {
-        return Err(ExportError::NothingToDispense(
-            "the path has no strokes".into(),
-        ));
-    }
+    let plan = plan_run(product, path, amount_mm3, profile, opts)?;
+    let RunPlan {
+        feed,
+        run,
+        slow,
+        rounded,
+        unrounded,
+        emitted,
+        as_run,
+    } = plan;
     let length_mm = path.length_mm();
-    let Some(feed) = choose_feed(amount_mm3, length_mm, profile) else {
-        return Err(ExportError::NothingToDispense(format!(
-            "the path's strokes have no length ({length_mm} mm)"
-        )));
-    };
     let mut checks = Vec::new();
     let mut notes = Vec::new();
     checks.push(checks::path(path, &mut notes));
+    checks.push(checks::domain(&as_run.path, product));
 
-    // Step 2: the rate window.
+    // Step 2: the rate window, and the amount (bead + dots).
     checks.push(checks::rate(&feed, profile));
+    checks.push(checks::amount(&as_run, amount_mm3));
 
     // Step 3: corners, rounded on request; stitch points stay sharp.
     let m = &profile.motion;
-    let v = feed.speed_mm_per_s;
-    let slow = slow_corners(
-        &path.strokes,
-        v,
-        m.max_accel_mm_per_s2,
-        m.junction_deviation_mm,
-        m.min_corner_speed_ratio,
-    );
     let stitches = stitch_points(product);
-    let (run, rounded, unrounded) = if opts.round_corners {
-        let r = round_corners(
-            &path.strokes,
-            &slow,
-            v,
-            m.max_accel_mm_per_s2,
-            &stitches,
-            m.min_segment_mm,
-        );
-        (r.strokes, r.rounded, r.unrounded)
-    } else {
-        let run = path
-            .strokes
-            .iter()
-            .map(|s| RunStroke::from_polyline(s))
-            .collect();
-        (run, Vec::new(), Vec::new())
-    };
     checks.push(checks::corners(
         &slow,
         &unrounded,
@@ -149,17 +306,6 @@ pub fn export(
     ));
     checks.push(checks::segments(&short_segments(&run, m.min_segment_mm), m));
 
-    // Steps 1 and 6: to machine coordinates, through the template.
-    let plan = ProgramPlan {
-        product_name: product.name.clone(),
-        notes: opts.notes.clone(),
-        strokes: run
-            .iter()
-            .map(|s| s.mapped(|p| profile.to_machine(p)))
-            .collect(),
-        feed,
-    };
-    let emitted = emit(&plan, profile, opts.corruption.as_ref())?;
     let canon: Vec<Canon> = emitted.moves.iter().map(|m| m.canon.clone()).collect();
     let describe = |i: usize| {
         emitted
@@ -197,26 +343,7 @@ pub fn export(
 
     // Step 8.
     let cycle = cycle_time(&canon, profile, FIRST_TIMED_MOVE);
-    let run_path = plan::run_path(
-        &plan::printed_strokes(&emitted.moves, profile),
-        &canon,
-        feed.lambda_mm3_per_mm,
-        feed.pump_rate_mm3_per_s,
-        profile,
-    );
     let run_length_mm: f64 = run.iter().map(RunStroke::length_mm).sum();
-    let dots_mm3: f64 = run_path.dots.iter().map(|d| d.volume_mm3).sum();
-    let run_beads_mm3 = feed.lambda_mm3_per_mm * run_length_mm;
-    let d = &profile.dispenser;
-    if (feed.pump_rate_mm3_per_s - d.rate_mm3_per_s).abs() > 1e-9 * d.rate_mm3_per_s {
-        notes.push(format!(
-            "set the pump to {:.3} mm³/s; the profile's nominal rate is {} mm³/s, which the importer assumes, \
-             so reading this program back scales its amounts by {:.4}",
-            feed.pump_rate_mm3_per_s,
-            d.rate_mm3_per_s,
-            d.rate_mm3_per_s / feed.pump_rate_mm3_per_s
-        ));
-    }
     if let Some(note) = &profile.note {
         notes.push(format!("machine: {note}"));
     }
@@ -225,15 +352,16 @@ pub fn export(
         machine: profile.name.clone(),
         description: profile.description.clone(),
         dialect: profile.dialect.clone(),
+        kind: profile.dispenser.kind,
         template: profile.template.path.display().to_string(),
         feed,
         amounts: Amounts {
             requested_mm3: amount_mm3,
             path_length_mm: length_mm,
             run_length_mm,
-            run_beads_mm3,
-            dots_mm3,
-            run_total_mm3: run_beads_mm3 + dots_mm3,
+            run_beads_mm3: as_run.bead_mm3,
+            dots_mm3: as_run.dots_mm3,
+            run_total_mm3: as_run.total_mm3(),
         },
         cycle,
         round_corners: opts.round_corners,
@@ -245,7 +373,7 @@ pub fn export(
     let program = report.passed().then(|| emitted.text.clone());
     Ok(ExportOutcome {
         report,
-        run_path,
+        run_path: as_run.path,
         moves: emitted.moves,
         program,
     })

@@ -258,7 +258,11 @@ pub fn motion_points(from: [f64; 3], canon: &Canon, tolerance_mm: f64) -> Option
             turns,
             ..
         } => off_plane_points(from, to, center, plane, clockwise, turns, tolerance_mm),
-        Canon::Dwell { .. } | Canon::Dispenser { .. } | Canon::Stop => return None,
+        Canon::Dwell { .. }
+        | Canon::Dispenser { .. }
+        | Canon::Stop
+        | Canon::Setpoint { .. }
+        | Canon::Pump { .. } => return None,
     })
 }
 

@@ -3,9 +3,11 @@
 //! time, and the export pipeline that emits a program only when every check
 //! passes and the program reads back as intended.
 
+pub mod as_run;
 pub mod checks;
 pub mod corners;
 pub mod cycle;
+pub mod emit;
 pub mod envelope;
 pub mod export;
 pub mod feed;
@@ -15,6 +17,7 @@ pub mod locate;
 pub mod plan;
 pub mod profile;
 pub mod program_check;
+pub mod render;
 pub mod report;
 pub mod segments;
 pub mod selfcheck;
@@ -23,6 +26,6 @@ pub mod validate;
 pub use export::{ExportError, ExportOptions, ExportOutcome, export, write_program};
 pub use locate::ProfileError;
 pub use profile::Profile;
-pub use program_check::{ProgramReport, check_program};
+pub use program_check::{ProgramReport, check_program, read_program};
 pub use report::ExportReport;
 pub use selfcheck::read_options;

@@ -4,11 +4,9 @@
 //! checks run on these moves, so they judge exactly what the machine runs.
 
 use super::feed::Feed;
-use super::geometry::{Element, Origin, RunElement, RunStroke};
-use super::profile::Profile;
+use super::geometry::{Origin, RunStroke};
 use crate::gcode::canon::Canon;
 use crate::gcode::import::{Valve, end_point, moves_head};
-use crate::path::{Dot, Path};
 use serde::Serialize;
 
 /// What the emitter renders.
@@ -51,6 +49,9 @@ pub enum Label {
     Off {
         stroke: usize,
     },
+    SnapOff {
+        stroke: usize,
+    },
     Retract {
         stroke: usize,
     },
@@ -67,6 +68,7 @@ impl std::fmt::Display for Label {
             Label::Dispense { stroke, origin } => write!(f, "strokes[{stroke}] {origin}"),
             Label::PostFlow { stroke } => write!(f, "the post-flow dwell of strokes[{stroke}]"),
             Label::Off { stroke } => write!(f, "the dispenser off after strokes[{stroke}]"),
+            Label::SnapOff { stroke } => write!(f, "the snap-off after strokes[{stroke}]"),
             Label::Retract { stroke } => write!(f, "the lift after strokes[{stroke}]"),
         }
     }
@@ -124,86 +126,6 @@ pub fn walk<'a>(moves: impl IntoIterator<Item = &'a Canon>, start: [f64; 3]) -> 
 /// Where the canonical readers (LinuxCNC's and ours) assume the head is
 /// before the first move.
 pub const START: [f64; 3] = [0.0, 0.0, 0.0];
-
-/// The run strokes as the program writes them, back in product
-/// coordinates: the emitter's end points and arc centres, rounded to the
-/// profile's decimals (`moves`, which the self-check holds the text to).
-/// The model must see the path the machine runs, and the unrounded strokes
-/// differ from it by up to half a last digit.
-pub fn printed_strokes(moves: &[PlannedMove], profile: &Profile) -> Vec<RunStroke> {
-    let product = |p: &[f64; 3]| profile.to_product([p[0], p[1]]);
-    let mut strokes: Vec<RunStroke> = Vec::new();
-    for m in moves {
-        match (&m.label, &m.canon) {
-            (Label::Descent { .. }, Canon::Rapid { to }) => strokes.push(RunStroke {
-                start: product(to),
-                elements: Vec::new(),
-            }),
-            (Label::Dispense { origin, .. }, canon) => {
-                let element = match canon {
-                    Canon::Line { to, .. } => Element::Line { to: product(to) },
-                    Canon::Arc {
-                        to,
-                        center,
-                        clockwise,
-                        ..
-                    } => Element::Arc {
-                        to: product(to),
-                        center: profile.to_product(*center),
-                        clockwise: *clockwise,
-                    },
-                    _ => continue,
-                };
-                if let Some(stroke) = strokes.last_mut() {
-                    stroke.elements.push(RunElement {
-                        element,
-                        origin: *origin,
-                    });
-                }
-            }
-            _ => {}
-        }
-    }
-    strokes
-}
-
-/// The run path for the model: chords of the run strokes (as printed:
-/// `printed_strokes`) in product coordinates, `λ` on every chord, and the
-/// material of each dwell with the dispenser open as a dot where the head
-/// stands (the canonical moves say which dwells those are, with the
-/// profile's timing).
-pub fn run_path(
-    run: &[RunStroke],
-    canon: &[Canon],
-    lambda: f64,
-    pump_rate: f64,
-    profile: &Profile,
-) -> Path {
-    let strokes: Vec<Vec<[f64; 2]>> = run
-        .iter()
-        .map(|s| s.polyline(super::export::CHORD_TOLERANCE_MM))
-        .collect();
-    let lambdas = strokes
-        .iter()
-        .map(|s| vec![lambda; s.len().saturating_sub(1)])
-        .collect();
-    let dots: Vec<Dot> = walk(canon, START)
-        .iter()
-        .filter_map(|step| match step.canon {
-            Canon::Dwell { seconds } if step.dispensing => Some(Dot {
-                at: profile.to_product([step.from[0], step.from[1]]),
-                volume_mm3: pump_rate * seconds,
-            }),
-            _ => None,
-        })
-        .collect();
-    let mut path = Path::from_strokes(strokes);
-    let beads: f64 = path.segment_lengths().iter().flatten().sum::<f64>() * lambda;
-    path.amount_mm3 = Some(beads + dots.iter().map(|d| d.volume_mm3).sum::<f64>());
-    path.lambda_mm3_per_mm = Some(lambdas);
-    path.dots = dots;
-    path
-}
 
 #[cfg(test)]
 mod tests {

@@ -39,6 +39,10 @@ pub struct Profile {
     pub heights: Heights,
     pub fixture: Fixture,
     pub keepout: KeepOut,
+    /// Accept feeds over 100 000 mm/min and rates over 10⁵ mm³/s (they are
+    /// refused as implausible otherwise).
+    #[serde(default)]
+    pub unchecked_limits: bool,
 }
 
 /// A program template: where it was found and its text.
@@ -73,6 +77,26 @@ pub struct ProgramFormat {
     pub program_number: Option<u32>,
     /// Wrap the program in `%` lines.
     pub percent: bool,
+    /// The work offset the program selects before it moves (`G54`): the
+    /// envelope and keep-out are checked in the coordinates it names.
+    #[serde(default = "default_work_offset")]
+    pub work_offset: String,
+    /// Most digits of an `N` number (Fanuc: 5).
+    #[serde(default = "default_sequence_digits")]
+    pub sequence_digits: u32,
+    /// Most digits of the program number (Fanuc `O`: 4).
+    #[serde(default = "default_program_digits")]
+    pub program_digits: u32,
+}
+
+fn default_work_offset() -> String {
+    "G54".into()
+}
+fn default_sequence_digits() -> u32 {
+    5
+}
+fn default_program_digits() -> u32 {
+    4
 }
 
 /// The work envelope in machine coordinates, mm: `[min, max]` per axis.
@@ -108,7 +132,25 @@ pub struct Motion {
     pub min_corner_speed_ratio: f64,
     #[serde(rename = "min_segment")]
     pub min_segment_mm: f64,
+    /// Slowest dispensing feed, mm/min (a `valve` profile's feed follows
+    /// from its rate and must lie in `min_feed..max_feed`).
+    #[serde(rename = "min_feed", default)]
+    pub min_feed_mm_per_min: f64,
+    /// Feed of the last approach down to the dispensing height and of the
+    /// snap-off lift, mm/min; default: the smaller of 600 and `max_feed`.
+    #[serde(rename = "approach_feed", default)]
+    pub approach_feed_mm_per_min: Option<f64>,
+    /// The controller's arc-speed law: on an arc of radius r the head runs at
+    /// most `sqrt(arc_accel_ratio · max_accel · r)`. Default per dialect
+    /// (LinuxCNC's blendmath: 0.866; others 1).
+    #[serde(default)]
+    pub arc_accel_ratio: Option<f64>,
 }
+
+/// Arc-speed law defaults, by dialect (data, not code paths): LinuxCNC caps
+/// arc speed at √(0.866·a·R) (its blendmath keeps the tangential half of the
+/// acceleration budget at 30°).
+const ARC_ACCEL_RATIO: &[(&str, f64)] = &[("linuxcnc", 0.866)];
 
 /// Units of the dwell word.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -120,23 +162,105 @@ pub enum DwellUnit {
     Ms,
 }
 
+/// What the program controls of the pump (`spec/programs.md`, Dispenser
+/// kinds).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// On/off; the pump runs at its calibrated `rate`.
+    #[default]
+    Valve,
+    /// On/off and a setpoint; rate = calibration(setpoint).
+    Analog,
+    /// A coordinated pump axis; volume = axis travel × `mm3_per_unit`.
+    Axis,
+}
+
+/// How an `analog` dispenser's setpoint is written and what it delivers.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Analog {
+    /// The block the setpoint word is added to (`M68 E0`); absent: the word
+    /// goes into the on block (grbl `M4 S…`).
+    #[serde(default)]
+    pub command: Option<String>,
+    /// The letter of the setpoint (`Q`, `S`).
+    pub word: String,
+    /// `[setpoint, mm³/s]` pairs, both increasing: linear between them;
+    /// the first and last setpoints bound what may be commanded.
+    pub calibration: Vec<[f64; 2]>,
+    /// The controller scales the setpoint with the actual head speed (grbl
+    /// laser mode `M4`): the bead stays constant through acceleration, and
+    /// nothing flows while the head stands still.
+    #[serde(default)]
+    pub follows_speed: bool,
+}
+
+impl Analog {
+    /// The rate (mm³/s) a setpoint delivers.
+    pub fn rate(&self, setpoint: f64) -> f64 {
+        interpolate(&self.calibration, setpoint, 0, 1)
+    }
+
+    /// The setpoint that delivers `rate`.
+    pub fn setpoint(&self, rate: f64) -> f64 {
+        interpolate(&self.calibration, rate, 1, 0)
+    }
+}
+
+/// Piecewise-linear through `table` from column `from` to column `to`,
+/// extended linearly past the ends.
+fn interpolate(table: &[[f64; 2]], x: f64, from: usize, to: usize) -> f64 {
+    let n = table.len();
+    if n < 2 {
+        return f64::NAN;
+    }
+    let k = (1..n - 1).find(|&k| x <= table[k][from]).unwrap_or(n - 1);
+    let (a, b) = (table[k - 1], table[k]);
+    let t = (x - a[from]) / (b[from] - a[from]);
+    a[to] + t * (b[to] - a[to])
+}
+
+/// An `axis` dispenser's pump axis.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PumpAxis {
+    /// The axis letter (`E`, `A`, `W`).
+    pub letter: String,
+    /// Volume per unit of axis travel, mm³.
+    pub mm3_per_unit: f64,
+    /// Axis words are increments (Marlin `M83`, which the template sets);
+    /// otherwise absolute positions.
+    #[serde(default)]
+    pub relative: bool,
+}
+
 /// The dispenser and how the program drives it.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Dispenser {
-    /// The block that opens the dispenser (`M64 P0`).
-    pub on: String,
-    #[serde(deserialize_with = "timing")]
+    #[serde(default)]
+    pub kind: Kind,
+    /// The block that opens the dispenser (`M64 P0`); an `axis` pump may
+    /// have none.
+    #[serde(default)]
+    pub on: Option<String>,
+    #[serde(deserialize_with = "timing", default = "immediate")]
     pub on_timing: Timing,
     /// The block that closes it (`M63 P0`).
-    pub off: String,
-    #[serde(deserialize_with = "timing")]
+    #[serde(default)]
+    pub off: Option<String>,
+    #[serde(deserialize_with = "timing", default = "immediate")]
     pub off_timing: Timing,
+    #[serde(default)]
+    pub analog: Option<Analog>,
+    #[serde(default)]
+    pub axis: Option<PumpAxis>,
     #[serde(rename = "rate_min")]
     pub rate_min_mm3_per_s: f64,
     #[serde(rename = "rate_max")]
     pub rate_max_mm3_per_s: f64,
-    /// Nominal rate while on; the importer turns time into volume with it.
+    /// A `valve`'s calibrated rate while on: with the feed it fixes the bead.
     #[serde(rename = "rate")]
     pub rate_mm3_per_s: f64,
     #[serde(rename = "pre_flow")]
@@ -160,6 +284,9 @@ pub struct Heights {
     pub safe_z_mm: f64,
     #[serde(rename = "dispense_z")]
     pub dispense_z_mm: f64,
+    /// A lift at the approach feed after each stroke, before the rapid, mm.
+    #[serde(rename = "snap_off", default)]
+    pub snap_off_mm: f64,
 }
 
 /// Where the product sits on the machine.
@@ -180,6 +307,10 @@ pub struct KeepOut {
     /// Distance kept between the bead edge (or nozzle) and any taboo zone.
     #[serde(rename = "clearance")]
     pub clearance_mm: f64,
+}
+
+fn immediate() -> Timing {
+    Timing::Immediate
 }
 
 fn timing<'de, D: Deserializer<'de>>(d: D) -> Result<Timing, D::Error> {
@@ -204,6 +335,25 @@ impl Profile {
     /// Machine Z of the dispensing height (part surface + `dispense_z`).
     pub fn dispense_z_machine_mm(&self) -> f64 {
         self.fixture.origin_mm[2] + self.heights.dispense_z_mm
+    }
+
+    /// Feed of the approach and the snap-off, mm/min.
+    pub fn approach_feed_mm_per_min(&self) -> f64 {
+        self.motion
+            .approach_feed_mm_per_min
+            .unwrap_or(600f64.min(self.motion.max_feed_mm_per_min))
+    }
+
+    /// The acceleration that bounds the speed on arcs, mm/s²: the
+    /// controller's arc-speed law times `max_accel`.
+    pub fn arc_accel_mm_per_s2(&self) -> f64 {
+        let ratio = self.motion.arc_accel_ratio.unwrap_or_else(|| {
+            ARC_ACCEL_RATIO
+                .iter()
+                .find(|(d, _)| *d == self.dialect)
+                .map_or(1.0, |(_, r)| *r)
+        });
+        ratio * self.motion.max_accel_mm_per_s2
     }
 
     /// Fastest dispensing speed the machine allows, mm/s.

@@ -5,6 +5,7 @@
 //! own feeds, segments, keep-out, envelope; plus its cycle time and what it
 //! lays, in product coordinates for the model.
 
+use super::as_run::{AsRun, as_run};
 use super::checks;
 use super::corners::{interior_angle, junction_speed};
 use super::cycle::{CycleTime, cycle_time};
@@ -18,7 +19,7 @@ use super::selfcheck::read_options;
 use crate::gcode::arc;
 use crate::gcode::canon::{Canon, Move};
 use crate::gcode::error::GcodeError;
-use crate::gcode::import::{CanonStroke, import_program};
+use crate::gcode::import::{CanonStroke, Import, end_point, import_program};
 use crate::path::Path;
 use crate::product::Product;
 use serde::Serialize;
@@ -64,8 +65,13 @@ pub struct ProgramReport {
     pub strokes: usize,
     /// The distinct feeds of the dispensing moves, mm/min.
     pub feeds_mm_per_min: Vec<f64>,
-    /// What the program lays at the profile's nominal rate.
-    pub volume_mm3: f64,
+    /// What the program lays, read from the program itself (its setpoint,
+    /// its pump-axis words, or a valve's rate and its feed): along the
+    /// strokes and standing still.
+    pub bead_mm3: f64,
+    pub dots_mm3: f64,
+    /// The setpoints it commands, in order of first use.
+    pub setpoints: Vec<f64>,
     pub cycle: CycleTime,
     pub checks: Vec<Check>,
     /// Words the reader accepted and ignored, with counts.
@@ -83,8 +89,21 @@ impl std::fmt::Display for ProgramReport {
         writeln!(f, "machine: {}", self.machine)?;
         writeln!(
             f,
-            "strokes: {}, feeds {:?} mm/min, {:.3} mm³ at the nominal rate",
-            self.strokes, self.feeds_mm_per_min, self.volume_mm3
+            "strokes: {}, feeds {:?} mm/min{}",
+            self.strokes,
+            self.feeds_mm_per_min,
+            if self.setpoints.is_empty() {
+                String::new()
+            } else {
+                format!(", setpoints {:?}", self.setpoints)
+            }
+        )?;
+        writeln!(
+            f,
+            "amount: bead {:.3} mm³ + dwells {:.3} mm³ = {:.3} mm³",
+            self.bead_mm3,
+            self.dots_mm3,
+            self.bead_mm3 + self.dots_mm3
         )?;
         let c = &self.cycle;
         writeln!(
@@ -123,8 +142,7 @@ pub fn check_program(
     text: &str,
     profile: &Profile,
 ) -> Result<(ProgramReport, Path), CheckProgramError> {
-    let options = read_options(profile).map_err(CheckProgramError::Profile)?;
-    let import = import_program(text.as_bytes(), &options)?;
+    let (import, as_run) = read_program(text, profile, product.domain.cell / 4.0)?;
     let moves: Vec<Canon> = import.moves.iter().map(|m| m.canon.clone()).collect();
     let describe = |i: usize| {
         import
@@ -189,11 +207,21 @@ pub fn check_program(
         .collect();
     feeds.sort_by(f64::total_cmp);
     feeds.dedup();
+    let mut setpoints: Vec<f64> = Vec::new();
+    for m in &moves {
+        if let Canon::Setpoint { value } = m
+            && !setpoints.contains(value)
+        {
+            setpoints.push(*value);
+        }
+    }
     let report = ProgramReport {
         machine: profile.name.clone(),
         strokes: strokes.len(),
         feeds_mm_per_min: feeds,
-        volume_mm3: import.volume_mm3(),
+        bead_mm3: as_run.bead_mm3,
+        dots_mm3: as_run.dots_mm3,
+        setpoints,
         cycle: cycle_time(&moves, profile, (unknown + 1).min(moves.len())),
         checks,
         ignored: import
@@ -203,7 +231,29 @@ pub fn check_program(
             .map(|(w, n)| (w.clone(), *n))
             .collect(),
     };
-    Ok((report, import.path.map_points(|p| profile.to_product(p))))
+    Ok((report, as_run.path))
+}
+
+/// Reads a program under `profile` (`spec/programs.md`, "Reading a program
+/// back"): its canonical moves, and the as-run path they lay, in product
+/// coordinates, cut into pieces of at most `piece_mm`. A program that makes
+/// no motion at all is refused.
+pub fn read_program(
+    text: &str,
+    profile: &Profile,
+    piece_mm: f64,
+) -> Result<(Import, AsRun), CheckProgramError> {
+    let options = read_options(profile).map_err(CheckProgramError::Profile)?;
+    let import = import_program(text.as_bytes(), &options)?;
+    if !import.moves.iter().any(|m| end_point(&m.canon).is_some()) {
+        return Err(CheckProgramError::NoMotion);
+    }
+    let moves: Vec<Canon> = import.moves.iter().map(|m| m.canon.clone()).collect();
+    let as_run = as_run(&moves, profile, piece_mm).map_err(|e| {
+        let line = import.moves.get(e.index).map_or(0, |m| m.pos.line);
+        CheckProgramError::Amount(format!("line {line}: {}", e.message))
+    })?;
+    Ok((import, as_run))
 }
 
 /// Why a program could not be checked at all.
@@ -213,6 +263,10 @@ pub enum CheckProgramError {
     Profile(String),
     #[error(transparent)]
     Read(#[from] GcodeError),
+    #[error("the program makes no motion at all: there is nothing to read")]
+    NoMotion,
+    #[error("{0}")]
+    Amount(String),
 }
 
 /// How many leading moves start from wherever the head stood: those that

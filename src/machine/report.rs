@@ -82,6 +82,7 @@ pub struct ExportReport {
     pub machine: String,
     pub description: String,
     pub dialect: String,
+    pub kind: super::profile::Kind,
     pub template: String,
     pub feed: Feed,
     pub amounts: Amounts,
@@ -131,22 +132,27 @@ impl std::fmt::Display for ExportReport {
             match feed.limited_by {
                 FeedLimit::Machine => "the machine's max_feed",
                 FeedLimit::Dispenser => "the dispenser's rate_max",
+                FeedLimit::Rate => "the valve's calibrated rate",
             }
         )?;
         writeln!(
             f,
-            "bead: λ = {:.4} mm³/mm; pump rate {:.3} mm³/s",
-            feed.lambda_mm3_per_mm, feed.pump_rate_mm3_per_s
+            "bead: λ = {:.4} mm³/mm at the feed; {:?} dispenser at {:.3} mm³/s{}",
+            feed.lambda_mm3_per_mm,
+            self.kind,
+            feed.pump_rate_mm3_per_s,
+            feed.setpoint
+                .map_or(String::new(), |q| format!(" (setpoint {q})"))
         )?;
         writeln!(
             f,
-            "amount: requested {:.3} mm³ over {:.3} mm; as run {:.3} mm³ = {:.3} mm³ of bead over {:.3} mm + {:.3} mm³ in dwells",
-            a.requested_mm3,
-            a.path_length_mm,
-            a.run_total_mm3,
+            "amount: bead {:.3} mm³ over {:.3} mm + dwells {:.3} mm³ = {:.3} mm³ (requested {:.3} mm³ over a path of {:.3} mm)",
             a.run_beads_mm3,
             a.run_length_mm,
-            a.dots_mm3
+            a.dots_mm3,
+            a.run_total_mm3,
+            a.requested_mm3,
+            a.path_length_mm,
         )?;
         let c = &self.cycle;
         writeln!(

@@ -5,10 +5,10 @@
 //! switched at the same places with the same timing; the same dwells.
 
 use super::plan::PlannedMove;
-use super::profile::{DwellUnit, Profile};
+use super::profile::{DwellUnit, Kind, Profile};
 use crate::gcode::canon::{Canon, Move, Timing};
 use crate::gcode::interp::interpret;
-use crate::gcode::options::{DwellWords, ReadOptions};
+use crate::gcode::options::{DwellWords, ReadOptions, SetpointWord};
 use serde::Serialize;
 
 /// Positions (and arc centres) must agree to this, mm.
@@ -26,18 +26,61 @@ pub fn read_options(profile: &Profile) -> Result<ReadOptions, String> {
         )
     })?;
     let mut options = ReadOptions::from_commands(
-        &[d.on.as_str()],
-        &[d.off.as_str()],
+        &d.on.iter().map(String::as_str).collect::<Vec<_>>(),
+        &d.off.iter().map(String::as_str).collect::<Vec<_>>(),
         d.on_timing == Timing::NextMotion,
         dwell,
         d.rate_mm3_per_s,
     )
     .map_err(|e| e.to_string())?;
+    // spec/programs.md, Dispenser kinds: the setpoint or the pump axis is
+    // read from the program itself.
+    if let Some(analog) = d.analog.as_ref().filter(|_| d.kind == Kind::Analog) {
+        let command = match &analog.command {
+            Some(block) => Some(setpoint_command(block)?),
+            None => None,
+        };
+        options.setpoint = Some(SetpointWord {
+            m: command.map(|c| c.0),
+            selector: command.and_then(|c| c.1),
+            word: analog.word.chars().next().unwrap_or('S'),
+        });
+    }
+    if let Some(axis) = d.axis.as_ref().filter(|_| d.kind == Kind::Axis) {
+        options.pump_axis = axis.letter.chars().next();
+    }
     // The profile declares each command's timing on its own.
     for code in &mut options.dispenser_off {
         code.timing = d.off_timing;
     }
     Ok(options)
+}
+
+/// The M number and selector word of a setpoint block (`M68 E0`).
+fn setpoint_command(block: &str) -> Result<(u32, Option<(char, f64)>), String> {
+    let words = super::validate::words(block);
+    let mut m = None;
+    let mut selector = None;
+    for w in &words {
+        let (letter, number) = w.split_at(1);
+        let value: f64 = number
+            .parse()
+            .map_err(|_| format!("dispenser.analog.command {block:?}: {w} has no number"))?;
+        match letter {
+            "M" if m.is_none() && value.fract() == 0.0 && value >= 0.0 => m = Some(value as u32),
+            l if selector.is_none() && m.is_some() => {
+                selector = Some((l.chars().next().unwrap_or('E'), value))
+            }
+            _ => {
+                return Err(format!(
+                    "dispenser.analog.command {block:?}: expected one M code and at most one \
+                     selector word (like \"M68 E0\")"
+                ));
+            }
+        }
+    }
+    let m = m.ok_or_else(|| format!("dispenser.analog.command {block:?}: no M code"))?;
+    Ok((m, selector))
 }
 
 /// The importer's reading of the profile's dwell syntax, if it has one.
@@ -57,9 +100,9 @@ pub fn dwell_words(profile: &Profile) -> Option<DwellWords> {
 /// `Some(timing)` when it switches the dispenser.
 pub fn read_timing(profile: &Profile, options: &ReadOptions, on: bool) -> Option<Timing> {
     let block = if on {
-        &profile.dispenser.on
+        profile.dispenser.on.as_ref()?
     } else {
-        &profile.dispenser.off
+        profile.dispenser.off.as_ref()?
     };
     let program = interpret(format!("{block}\n").as_bytes(), options).ok()?;
     program.moves.iter().find_map(|m| match m.canon {
@@ -164,6 +207,21 @@ fn same(a: &Canon, b: &Canon) -> bool {
         ) => close(t1, t2) && close(c1, c2) && w1 == w2 && n1 == n2 && same_feed(*f1, *f2),
         (Canon::Dwell { seconds: s1 }, Canon::Dwell { seconds: s2 }) => (s1 - s2).abs() <= 1e-9,
         (Canon::Dispenser { .. }, Canon::Dispenser { .. }) | (Canon::Stop, Canon::Stop) => a == b,
+        (Canon::Setpoint { value: v1 }, Canon::Setpoint { value: v2 }) => {
+            (v1 - v2).abs() <= 1e-9 * v1.abs().max(1.0)
+        }
+        (
+            Canon::Pump {
+                travel: t1,
+                alone: a1,
+                feed_per_min: f1,
+            },
+            Canon::Pump {
+                travel: t2,
+                alone: a2,
+                feed_per_min: f2,
+            },
+        ) => (t1 - t2).abs() <= 1e-9 && a1 == a2 && (!*a1 || same_feed(*f1, *f2)),
         _ => false,
     }
 }
@@ -215,6 +273,15 @@ pub fn describe(c: &Canon) -> String {
             }
         ),
         Canon::Stop => "a program stop".into(),
+        Canon::Setpoint { value } => format!("the dispenser's setpoint {value}"),
+        Canon::Pump { travel, alone, .. } => format!(
+            "{travel} units of the pump axis{}",
+            if *alone {
+                ", the head standing still"
+            } else {
+                ""
+            }
+        ),
     }
 }
 

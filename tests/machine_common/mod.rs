@@ -12,11 +12,15 @@ pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-pub const SHIPPED: [&str; 5] = [
+pub const SHIPPED: [&str; 9] = [
     "linuxcnc-gantry",
     "linuxcnc-spindle-valve",
+    "linuxcnc-analog",
+    "linuxcnc-auger",
     "grbl-desktop",
+    "grbl-laser-pump",
     "marlin-dispenser",
+    "marlin-syringe",
     "fanuc-cell",
 ];
 
@@ -78,6 +82,9 @@ pub fn product(name: &str) -> Product {
 /// The amount that fills the sample's cooling surface at the gap:
 /// 30 × 20 mm² × 0.5 mm.
 pub const AMOUNT_MM3: f64 = 300.0;
+
+/// A thicker bead for the serpentine (see `machine_export`).
+pub const THICK_MM3: f64 = 400.0;
 
 /// Three rows joined by 6 mm legs: four right-angle corners.
 pub fn serpentine() -> Path {

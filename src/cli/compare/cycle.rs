@@ -76,10 +76,10 @@ pub fn side_cycle(
         });
     };
     let as_written_s = Some(program.report.cycle.total_s);
-    let own_mm3 = program.report.volume_mm3;
+    let own_mm3 = program.report.bead_mm3 + program.report.dots_mm3;
     let at_target_s = match side.amount_mm3() {
         Some(amount) if own_mm3 > 0.0 => {
-            let import = inputs::program(&input.file, profile)?;
+            let (import, _) = inputs::program(&input.file, profile)?;
             let moves: Vec<Canon> = import.moves.into_iter().map(|m| m.canon).collect();
             let (scaled, capped) = rescaled(&moves, amount / own_mm3, profile);
             if capped > 0 {

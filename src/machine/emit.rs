@@ -8,11 +8,11 @@
 //! profile's decimals; user text reaches it only through `comment()`, which
 //! strips whatever could end the comment or the line.
 
+use super::geometry::Element;
+use super::plan::{Label, PlannedMove, ProgramPlan, START};
+use super::profile::{DwellUnit, Kind, Profile};
+use super::render::{Numbers, inert_text, layout, render};
 use crate::gcode::canon::Canon;
-use crate::geom::Point;
-use crate::machine::geometry::Element;
-use crate::machine::plan::{Label, PlannedMove, ProgramPlan, START};
-use crate::machine::profile::{CommentStyle, DwellUnit, Profile};
 use serde::Serialize;
 
 /// A rendered program and the moves it is meant to make.
@@ -43,65 +43,12 @@ pub enum EmitError {
          so it would read as a full circle"
     )]
     DegenerateArc { label: Label, decimals: u32 },
-}
-
-/// The longest comment text kept (LinuxCNC refuses lines over 256 characters).
-const COMMENT_MAX_CHARS: usize = 120;
-
-/// User text made inert for a comment: every character that could close or
-/// open a comment, end the line, start a checksum (Marlin `*`) or make an
-/// active comment (LinuxCNC `(MSG,`, `(DEBUG,`, `(LOGOPEN,` need the comma)
-/// becomes a space; anything outside printable ASCII becomes `?`.
-pub fn inert_text(text: &str) -> String {
-    let cleaned: String = text
-        .chars()
-        .map(|c| match c {
-            '(' | ')' | ';' | '%' | '*' | ',' => ' ',
-            c if c.is_ascii_control() || c.is_whitespace() => ' ',
-            c if !c.is_ascii() => '?',
-            c => c,
-        })
-        .collect();
-    let words: Vec<&str> = cleaned.split(' ').filter(|w| !w.is_empty()).collect();
-    words.join(" ").chars().take(COMMENT_MAX_CHARS).collect()
-}
-
-/// A whole comment in the profile's style.
-pub fn comment(style: CommentStyle, text: &str) -> String {
-    match style {
-        CommentStyle::Parens => format!("({})", inert_text(text)),
-        CommentStyle::Semicolon => format!("; {}", inert_text(text)),
-    }
-}
-
-/// Numbers as the program writes them, and as a reader gets them back.
-struct Numbers {
-    decimals: usize,
-}
-
-impl Numbers {
-    fn text(&self, v: f64) -> String {
-        let s = format!("{:.*}", self.decimals, v);
-        // "-0.0000" reads as 0 but looks like a sign error to an operator.
-        if s.trim_start_matches('-')
-            .chars()
-            .all(|c| c == '0' || c == '.')
-        {
-            s.trim_start_matches('-').to_string()
-        } else {
-            s
-        }
-    }
-
-    /// The value rounded as printed, and its text.
-    fn round(&self, v: f64) -> (f64, String) {
-        let s = self.text(v);
-        (s.parse().unwrap_or(v), s)
-    }
-
-    fn point(&self, p: Point) -> Point {
-        [self.round(p[0]).0, self.round(p[1]).0]
-    }
+    #[error(
+        "the program needs block number N{number}, more than the profile's \
+         program.sequence_digits = {digits} digits (use a larger line_number_step \
+         budget, fewer strokes, or no line numbers)"
+    )]
+    SequenceNumbers { number: u64, digits: u32 },
 }
 
 #[derive(Serialize)]
@@ -117,6 +64,8 @@ struct MoveCtx {
     y: String,
     i: String,
     j: String,
+    /// The pump-axis word of an `axis` dispenser (` E0.0123`), else empty.
+    pump: String,
 }
 
 #[derive(Serialize)]
@@ -125,6 +74,11 @@ struct StrokeCtx {
     index: usize,
     start: Xy,
     end: Xy,
+    /// Whole blocks, empty when there is none: the setpoint (`M68 E0 Q…`),
+    /// the pre- and post-flow (a dwell, or a pump-axis move).
+    setpoint: String,
+    pre_flow: String,
+    post_flow: String,
     moves: Vec<MoveCtx>,
 }
 
@@ -138,15 +92,48 @@ struct Ctx {
     pump_rate: String,
     feed: String,
     rapid_feed: String,
+    approach_feed: String,
     blend: String,
     safe_z: String,
     dispense_z: String,
+    /// The snap-off lift block (`G1 Z… F…`), empty when the profile has none.
+    snap_off: String,
+    work_offset: String,
+    /// Sets an analog output back to 0 at the end (`M68 E0 Q0`), or empty.
+    setpoint_off: String,
     on: String,
     off: String,
-    pre_flow: String,
-    post_flow: String,
     program_number: String,
     strokes: Vec<StrokeCtx>,
+}
+
+/// The pump axis's words, rounded so that the printed travel adds up to
+/// the intended volume within half a last digit over the whole program.
+struct PumpWords<'a> {
+    num: &'a Numbers,
+    letter: String,
+    mm3_per_unit: f64,
+    relative: bool,
+    /// Intended and printed axis position.
+    target: f64,
+    printed: f64,
+}
+
+impl PumpWords<'_> {
+    /// The word for `volume_mm3` more, and the travel the reader will get.
+    fn advance(&mut self, volume_mm3: f64) -> (String, f64) {
+        self.target += volume_mm3 / self.mm3_per_unit;
+        let (position, text) = self.num.round(self.target);
+        if self.relative {
+            let (travel, text) = self.num.round(position - self.printed);
+            self.printed += travel;
+            (format!("{}{text}", self.letter), travel)
+        } else {
+            let travel = position - self.printed;
+            self.printed = position;
+            (format!("{}{text}", self.letter), travel)
+        }
+    }
 }
 
 /// Renders `plan` for `profile` and lists the moves the text must produce.
@@ -161,7 +148,22 @@ pub fn emit(
     let d = &profile.dispenser;
     let (safe_z, safe_z_text) = num.round(profile.safe_z_machine_mm());
     let (dispense_z, dispense_z_text) = num.round(profile.dispense_z_machine_mm());
+    let (snap_z, snap_z_text) =
+        num.round(profile.dispense_z_machine_mm() + profile.heights.snap_off_mm);
     let feed = num.round(plan.feed.feed_mm_per_min);
+    let approach = num.round(profile.approach_feed_mm_per_min());
+    let axis = d.axis.as_ref().filter(|_| d.kind == Kind::Axis);
+    let mut pump = axis.map(|a| PumpWords {
+        num: &num,
+        letter: a.letter.clone(),
+        mm3_per_unit: a.mm3_per_unit,
+        relative: a.relative,
+        target: 0.0,
+        printed: 0.0,
+    });
+    // An axis pump's pre- and post-flow move the axis alone, as fast as it
+    // delivers the dispensing rate, so that they take the profile's times.
+    let pump_feed = axis.map(|a| num.round(60.0 * plan.feed.pump_rate_mm3_per_s / a.mm3_per_unit));
     let dwell = |seconds: f64| -> (f64, String) {
         if seconds <= 0.0 {
             return (0.0, String::new());
@@ -175,8 +177,21 @@ pub fn emit(
         };
         (value, format!("{} {}{}", d.dwell, d.dwell_word, text))
     };
-    let (pre_s, pre_text) = dwell(d.pre_flow_s);
-    let (post_s, post_text) = dwell(d.post_flow_s);
+    let setpoint = plan.feed.setpoint.map(|q| num.round(q));
+    let analog = d.analog.as_ref().filter(|_| d.kind == Kind::Analog);
+    let (setpoint_block, on_text) = match (analog, &setpoint) {
+        (Some(a), Some((_, q))) => match &a.command {
+            Some(command) => (
+                format!("{command} {}{q}", a.word),
+                d.on.clone().unwrap_or_default(),
+            ),
+            None => (
+                String::new(),
+                format!("{} {}{q}", d.on.as_deref().unwrap_or_default(), a.word),
+            ),
+        },
+        _ => (String::new(), d.on.clone().unwrap_or_default()),
+    };
 
     let mut moves = vec![PlannedMove {
         canon: Canon::Rapid {
@@ -184,11 +199,41 @@ pub fn emit(
         },
         label: Label::Lift,
     }];
+    let push =
+        |moves: &mut Vec<PlannedMove>, canon, label| moves.push(PlannedMove { canon, label });
+    // A pre- or post-flow: a dwell, or the pump axis alone.
+    let flow = |moves: &mut Vec<PlannedMove>,
+                pump: &mut Option<PumpWords>,
+                seconds: f64,
+                label: Label|
+     -> String {
+        if seconds <= 0.0 {
+            return String::new();
+        }
+        match (pump.as_mut(), &pump_feed) {
+            (Some(p), Some((f, f_text))) => {
+                let (word, travel) = p.advance(plan.feed.pump_rate_mm3_per_s * seconds);
+                push(
+                    moves,
+                    Canon::Pump {
+                        travel,
+                        alone: true,
+                        feed_per_min: *f,
+                    },
+                    label,
+                );
+                format!("G1 {word} F{f_text}")
+            }
+            _ => {
+                let (s, text) = dwell(seconds);
+                push(moves, Canon::Dwell { seconds: s }, label);
+                text
+            }
+        }
+    };
     let mut strokes = Vec::with_capacity(plan.strokes.len());
     for (s, stroke) in plan.strokes.iter().enumerate() {
         let start = num.point(stroke.start);
-        let push =
-            |moves: &mut Vec<PlannedMove>, canon, label| moves.push(PlannedMove { canon, label });
         push(
             &mut moves,
             Canon::Rapid {
@@ -196,28 +241,38 @@ pub fn emit(
             },
             Label::Approach { stroke: s },
         );
+        // The last approach at feed, never a rapid onto the part.
         push(
             &mut moves,
-            Canon::Rapid {
+            Canon::Line {
                 to: [start[0], start[1], dispense_z],
+                feed_mm_per_min: approach.0,
             },
             Label::Descent { stroke: s },
         );
-        push(
-            &mut moves,
-            Canon::Dispenser {
-                on: true,
-                timing: d.on_timing,
-            },
-            Label::On { stroke: s },
-        );
-        if pre_s > 0.0 {
+        if let Some((q, _)) = setpoint {
             push(
                 &mut moves,
-                Canon::Dwell { seconds: pre_s },
-                Label::PreFlow { stroke: s },
+                Canon::Setpoint { value: q },
+                Label::On { stroke: s },
             );
         }
+        if d.on.is_some() {
+            push(
+                &mut moves,
+                Canon::Dispenser {
+                    on: true,
+                    timing: d.on_timing,
+                },
+                Label::On { stroke: s },
+            );
+        }
+        let pre_flow = flow(
+            &mut moves,
+            &mut pump,
+            d.pre_flow_s,
+            Label::PreFlow { stroke: s },
+        );
         let mut at = start;
         let mut move_ctx = Vec::with_capacity(stroke.elements.len());
         for (k, e) in stroke.elements.iter().enumerate() {
@@ -230,6 +285,23 @@ pub fn emit(
                 .filter(|c| c.stroke == s && c.element == k)
                 .map_or(0.0, |c| c.dx_mm);
             let (x, y) = (num.text(to[0] + nudge), num.text(to[1]));
+            let pump_word = match pump.as_mut() {
+                Some(p) => {
+                    let (word, travel) =
+                        p.advance(plan.feed.lambda_mm3_per_mm * e.element.length(at));
+                    push(
+                        &mut moves,
+                        Canon::Pump {
+                            travel,
+                            alone: false,
+                            feed_per_min: feed.0,
+                        },
+                        label,
+                    );
+                    format!(" {word}")
+                }
+                None => String::new(),
+            };
             match e.element {
                 Element::Line { .. } => {
                     push(
@@ -246,6 +318,7 @@ pub fn emit(
                         y,
                         i: String::new(),
                         j: String::new(),
+                        pump: pump_word,
                     });
                 }
                 Element::Arc {
@@ -271,33 +344,44 @@ pub fn emit(
                         },
                         label,
                     );
-                    let kind = if clockwise { "cw" } else { "ccw" };
                     move_ctx.push(MoveCtx {
-                        kind,
+                        kind: if clockwise { "cw" } else { "ccw" },
                         x,
                         y,
                         i: i_text,
                         j: j_text,
+                        pump: pump_word,
                     });
                 }
             }
             at = to;
         }
-        if post_s > 0.0 {
+        let post_flow = flow(
+            &mut moves,
+            &mut pump,
+            d.post_flow_s,
+            Label::PostFlow { stroke: s },
+        );
+        if d.off.is_some() {
             push(
                 &mut moves,
-                Canon::Dwell { seconds: post_s },
-                Label::PostFlow { stroke: s },
+                Canon::Dispenser {
+                    on: false,
+                    timing: d.off_timing,
+                },
+                Label::Off { stroke: s },
             );
         }
-        push(
-            &mut moves,
-            Canon::Dispenser {
-                on: false,
-                timing: d.off_timing,
-            },
-            Label::Off { stroke: s },
-        );
+        if profile.heights.snap_off_mm > 0.0 {
+            push(
+                &mut moves,
+                Canon::Line {
+                    to: [at[0], at[1], snap_z],
+                    feed_mm_per_min: approach.0,
+                },
+                Label::SnapOff { stroke: s },
+            );
+        }
         push(
             &mut moves,
             Canon::Rapid {
@@ -316,10 +400,30 @@ pub fn emit(
                 x: num.text(at[0]),
                 y: num.text(at[1]),
             },
+            setpoint: setpoint_block.clone(),
+            pre_flow,
+            post_flow,
             moves: move_ctx,
         });
     }
 
+    // An analog output keeps its value after the program: set it back to 0.
+    let setpoint_off = match (
+        analog.and_then(|a| a.command.as_ref().map(|c| (c, a))),
+        &setpoint,
+    ) {
+        (Some((command, a)), Some(_)) if !plan.strokes.is_empty() => {
+            push(
+                &mut moves,
+                Canon::Setpoint { value: 0.0 },
+                Label::Off {
+                    stroke: plan.strokes.len() - 1,
+                },
+            );
+            format!("{command} {}{}", a.word, num.text(0.0))
+        }
+        _ => String::new(),
+    };
     let style = profile.program.comment;
     let ctx = Ctx {
         generator: format!("timplan {}", env!("CARGO_PKG_VERSION")),
@@ -330,13 +434,19 @@ pub fn emit(
         pump_rate: format!("{:.3}", plan.feed.pump_rate_mm3_per_s),
         feed: feed.1,
         rapid_feed: num.text(profile.motion.rapid_feed_mm_per_min),
+        approach_feed: approach.1.clone(),
         blend: num.text(profile.motion.junction_deviation_mm),
         safe_z: safe_z_text,
         dispense_z: dispense_z_text,
-        on: d.on.clone(),
-        off: d.off.clone(),
-        pre_flow: pre_text,
-        post_flow: post_text,
+        snap_off: if profile.heights.snap_off_mm > 0.0 {
+            format!("G1 Z{snap_z_text} F{}", approach.1)
+        } else {
+            String::new()
+        },
+        work_offset: profile.program.work_offset.clone(),
+        setpoint_off,
+        on: on_text,
+        off: d.off.clone().unwrap_or_default(),
         program_number: profile
             .program
             .program_number
@@ -345,85 +455,7 @@ pub fn emit(
     };
     let rendered = render(profile, style, &ctx)?;
     Ok(Emitted {
-        text: layout(&rendered, profile),
+        text: layout(&rendered, profile)?,
         moves,
     })
-}
-
-fn render(profile: &Profile, style: CommentStyle, ctx: &Ctx) -> Result<String, EmitError> {
-    let name = profile.template.path.display().to_string();
-    let fail = |e: minijinja::Error| EmitError::Template {
-        template: name.clone(),
-        message: match e.line() {
-            Some(line) => format!("line {line}: {e}"),
-            None => e.to_string(),
-        },
-    };
-    let mut env = minijinja::Environment::new();
-    env.set_undefined_behavior(minijinja::UndefinedBehavior::Strict);
-    env.set_auto_escape_callback(|_| minijinja::AutoEscape::None);
-    env.set_trim_blocks(true);
-    env.set_lstrip_blocks(true);
-    env.add_function("comment", move |text: String| comment(style, &text));
-    env.add_template("program", &profile.template.text)
-        .map_err(fail)?;
-    env.get_template("program")
-        .and_then(|t| t.render(ctx))
-        .map_err(fail)
-}
-
-/// Line layout common to every dialect: blank lines dropped, `N` numbers on
-/// every block that is not a comment, `%` or `O` line, `%` wrapping.
-fn layout(rendered: &str, profile: &Profile) -> String {
-    let opener = match profile.program.comment {
-        CommentStyle::Parens => '(',
-        CommentStyle::Semicolon => ';',
-    };
-    let mut lines: Vec<String> = Vec::new();
-    let mut number = 0u64;
-    for line in rendered
-        .lines()
-        .map(str::trim_end)
-        .filter(|l| !l.trim().is_empty())
-    {
-        let line = line.trim_start();
-        match profile.program.line_number_step {
-            Some(step) if !line.starts_with(['%', 'O', opener]) => {
-                number += step as u64;
-                lines.push(format!("N{number} {line}"));
-            }
-            _ => lines.push(line.to_string()),
-        }
-    }
-    if profile.program.percent {
-        lines.insert(0, "%".into());
-        lines.push("%".into());
-    }
-    let mut text = lines.join("\n");
-    text.push('\n');
-    text
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn user_text_cannot_leave_the_comment() {
-        assert_eq!(inert_text("pad ) ; G0 Z-50 ("), "pad G0 Z-50");
-        assert_eq!(inert_text("a\nG0 Z-50\r%"), "a G0 Z-50");
-        assert_eq!(inert_text("MSG,hello"), "MSG hello");
-        assert_eq!(inert_text("Wärmeleitpaste*12"), "W?rmeleitpaste 12");
-        assert_eq!(comment(CommentStyle::Parens, "x)y"), "(x y)");
-        assert_eq!(comment(CommentStyle::Semicolon, "x\ny"), "; x y");
-        assert_eq!(inert_text(&"a".repeat(500)).len(), COMMENT_MAX_CHARS);
-    }
-
-    #[test]
-    fn numbers_print_without_negative_zero() {
-        let n = Numbers { decimals: 3 };
-        assert_eq!(n.text(-0.0001), "0.000");
-        assert_eq!(n.text(-0.0006), "-0.001");
-        assert_eq!(n.round(12.34567), (12.346, "12.346".to_string()));
-    }
 }
