@@ -7,7 +7,8 @@
 {{ comment("note: " ~ note) }}
 {% endfor %}
 {{ comment("bead " ~ lambda ~ " mm3/mm at F" ~ feed ~ " mm/min: pump rate " ~ pump_rate ~ " mm3/s") }}
-G21 G90 G94 G17
+G21
+G90 G94 G17
 {{ work_offset }} G49
 G0 Z{{ safe_z }}
 {% for stroke in strokes %}

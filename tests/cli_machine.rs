@@ -166,3 +166,170 @@ fn check_of_a_path_that_enters_a_keep_out_zone_fails_and_names_the_zone() {
         "{report}"
     );
 }
+
+/// Three strokes on sample B that the model calls not converged (coverage
+/// about 78 %, below 80 %).
+fn unconverged(dir: &std::path::Path) -> (String, String) {
+    let path = dir.join("three.json");
+    std::fs::write(
+        &path,
+        r#"{"strokes":[[[5,20],[35,20]],[[5,30],[35,30]],[[5,40],[35,40]]]}"#,
+    )
+    .unwrap();
+    (
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("samples/b-power-module.toml")
+            .display()
+            .to_string(),
+        path.display().to_string(),
+    )
+}
+
+#[test]
+fn a_path_the_model_calls_not_converged_gets_no_program_unless_allowed() {
+    let dir = tempfile::tempdir().unwrap();
+    let (product, path) = unconverged(dir.path());
+    let out = dir.path().join("three.ngc");
+    let o = out.to_str().unwrap();
+    let run = timplan(&[
+        "export",
+        &product,
+        &path,
+        "--machine",
+        "linuxcnc-gantry",
+        "-o",
+        o,
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("NOT CONVERGED") && err.contains("--allow-unconverged"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    let allowed = timplan(&[
+        "export",
+        &product,
+        &path,
+        "--machine",
+        "linuxcnc-gantry",
+        "-o",
+        o,
+        "--allow-unconverged",
+    ]);
+    assert_eq!(
+        allowed.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&allowed.stderr)
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.lines()
+            .take(6)
+            .any(|l| l.contains("allow-unconverged") && l.contains("NOT CONVERGED")),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_program_with_no_motion_is_refused_on_import() {
+    let dir = tempfile::tempdir().unwrap();
+    let program = dir.path().join("empty.ngc");
+    std::fs::write(&program, "(nothing here)\nG21 G90\nM2\n").unwrap();
+    let out = dir.path().join("path.json");
+    let run = timplan(&[
+        "import",
+        program.to_str().unwrap(),
+        "--machine",
+        "linuxcnc-gantry",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("empty.ngc") && err.contains("no motion"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn implausible_profiles_are_refused_naming_field_value_and_range_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let (product, path) = serpentine();
+    let shipped = |name: &str| {
+        std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("machines")
+                .join(format!("{name}.toml")),
+        )
+        .unwrap()
+    };
+    let cases: Vec<(&str, String, &[&str])> = vec![
+        (
+            "nan feed",
+            shipped("linuxcnc-gantry").replace("max_feed = 15000.0", "max_feed = nan"),
+            &["motion.max_feed", "positive number, got NaN"],
+        ),
+        (
+            "absurd feed",
+            shipped("linuxcnc-gantry")
+                .replace("max_feed = 15000.0", "max_feed = 1e12")
+                .replace("rapid_feed = 20000.0", "rapid_feed = 2e12"),
+            &[
+                "motion.max_feed",
+                "1000000000000 mm/min is implausible",
+                "up to 100000 mm/min",
+                "unchecked_limits",
+            ],
+        ),
+        (
+            "feed above rapid",
+            shipped("linuxcnc-gantry").replace("max_feed = 15000.0", "max_feed = 25000.0"),
+            &[
+                "motion.max_feed",
+                "above rapid_feed = 20000",
+                "max_feed ≤ rapid_feed",
+            ],
+        ),
+        (
+            "absurd rate",
+            shipped("linuxcnc-gantry").replace("rate_max = 200.0", "rate_max = 2e6"),
+            &["dispenser.rate_max", "implausible", "up to 100000 mm³/s"],
+        ),
+        (
+            "marlin line numbers",
+            shipped("marlin-dispenser")
+                .replace("percent = false", "percent = false\nline_number_step = 10"),
+            &["program.line_number_step", "checksum"],
+        ),
+        (
+            "fanuc program number",
+            shipped("fanuc-cell").replace("program_number = 1001", "program_number = 123456789"),
+            &["program.program_number", "program_digits = 4", "0 to 9999"],
+        ),
+    ];
+    for (what, text, expected) in cases {
+        let file = dir.path().join(format!("{}.toml", what.replace(' ', "-")));
+        std::fs::write(&file, text).unwrap();
+        let out = dir.path().join(format!("{}.ngc", what.replace(' ', "-")));
+        let run = timplan(&[
+            "export",
+            &product,
+            &path,
+            "--machine",
+            file.to_str().unwrap(),
+            "--round-corners",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(run.status.code(), Some(2), "{what}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        for e in expected {
+            assert!(err.contains(e), "{what}: {e:?} not in {err}");
+        }
+        assert!(!out.exists(), "{what}");
+    }
+}

@@ -84,7 +84,10 @@ fn check_of_an_exported_program_reports_the_exports_metrics_for_every_profile() 
                 ("lost", e.metrics.lost_mm3, c.metrics.lost_mm3),
             ];
             for (metric, x, y) in pairs {
-                assert!(same(x, y), "{name}, {what}: {metric} {x} at export, {y} at check");
+                assert!(
+                    same(x, y),
+                    "{name}, {what}: {metric} {x} at export, {y} at check"
+                );
             }
             assert_eq!(e.metrics.converged, c.metrics.converged);
         }
@@ -196,5 +199,47 @@ fn rs274_runs_every_linuxcnc_export_and_commands_the_intended_rate() {
                 }
             }
         }
+    }
+}
+
+#[test]
+fn every_program_is_safe_to_start() {
+    for name in SHIPPED {
+        let p = profile(name);
+        let out = export_ok(&p, &serpentine(), THICK_MM3, true, "serpentine");
+        let text = out.program.as_deref().unwrap();
+        // The work offset is selected before the first motion.
+        let blocks: Vec<&str> = text
+            .lines()
+            .map(|l| {
+                l.trim_start_matches(|c: char| c == 'N' || c.is_ascii_digit())
+                    .trim()
+            })
+            .collect();
+        let offset = blocks.iter().position(|l| l.split(' ').any(|w| w == "G54"));
+        let motion = blocks
+            .iter()
+            .position(|l| matches!(l.split(' ').next(), Some("G0" | "G00" | "G1" | "G01")));
+        assert!(offset.is_some() && offset < motion, "{name}:\n{text}");
+        // G21 stands in a block of its own, and no rapid goes below safe Z:
+        // the head comes down at the approach feed.
+        assert!(blocks.contains(&"G21"), "{name}:\n{text}");
+        let safe = p.safe_z_machine_mm();
+        for m in &out.moves {
+            if let Canon::Rapid { to } = m.canon {
+                assert!(
+                    (to[2] - safe).abs() < 1e-9,
+                    "{name}: {:?} {}",
+                    m.label,
+                    to[2]
+                );
+            }
+        }
+        let approach = p.approach_feed_mm_per_min();
+        assert!(out.moves.iter().any(|m| matches!(
+            m.canon,
+            Canon::Line { to, feed_mm_per_min } if (to[2] - p.dispense_z_machine_mm()).abs() < 1e-9
+                && (feed_mm_per_min - approach).abs() < 1e-9
+        )));
     }
 }

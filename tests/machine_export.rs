@@ -625,3 +625,39 @@ proptest::proptest! {
         }
     }
 }
+
+#[test]
+fn a_bead_that_leaves_the_product_is_refused() {
+    // The centre line at y = 0.5 mm, the bead 2 mm wide: it reaches 0.5 mm
+    // below the domain's edge, onto the fixture.
+    let out = run(
+        "linuxcnc-gantry",
+        &line([10.0, 0.5], [30.0, 0.5]),
+        60.0,
+        false,
+    );
+    refused_without_a_file(&out, "domain");
+    let p = &check(&out, "domain").problems[0];
+    assert!(p.contains("0.500 mm past the domain's edge"), "{p}");
+}
+
+#[test]
+fn sequence_numbers_past_the_profiles_digits_are_refused() {
+    // Fanuc reads five digits: with a step of 10 000 the second block would
+    // be N20000, the tenth N100000.
+    let p = profile_with(
+        "fanuc-cell",
+        "line_number_step = 10",
+        "line_number_step = 9999",
+    );
+    let err = export(
+        &product("pad"),
+        &line([10.0, 15.0], [30.0, 15.0]),
+        60.0,
+        &p,
+        &ExportOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("program.sequence_digits = 5"), "{err}");
+}

@@ -211,3 +211,23 @@ fn a_split_product_writes_one_row_per_area_and_run() {
     assert_eq!(lines.len(), 1 + 2 * 3);
     assert!(lines[4].starts_with("1,0,"), "{}", lines[4]);
 }
+
+#[test]
+fn force_removes_the_program_an_earlier_run_wrote_beside_its_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let product = write_product(dir.path(), "pad.toml", SMALL_PAD);
+    let out_dir = dir.path().join("result");
+    let (p, o) = (product.to_str().unwrap(), out_dir.to_str().unwrap());
+    let first = timplan(&small_run(p, &["--out", o]));
+    assert!(out_dir.join("best.json").is_file(), "{}", stderr(&first));
+    // As `optimize --machine` leaves it; the new run has no program.
+    std::fs::write(out_dir.join("best.ngc"), "(an older program)\n").unwrap();
+    let forced = timplan(&small_run(p, &["--out", o, "--seed", "1", "--force"]));
+    assert!(forced.status.code() != Some(2), "{}", stderr(&forced));
+    assert!(!out_dir.join("best.ngc").exists(), "{}", stderr(&forced));
+    assert!(
+        stderr(&forced).contains("removed the earlier program"),
+        "{}",
+        stderr(&forced)
+    );
+}

@@ -32,6 +32,10 @@ pub struct ExportArgs {
     /// Replace corners the machine would take too slowly by tangent arcs.
     #[arg(long)]
     round_corners: bool,
+    /// Write the program even when the model calls the path not converged
+    /// (the program's header says so).
+    #[arg(long)]
+    allow_unconverged: bool,
     #[arg(long)]
     json: bool,
 }
@@ -54,12 +58,51 @@ pub struct CheckArgs {
 
 /// What export and check print: the machine report and the model's metrics
 /// of the path as the machine will run it.
-struct Checked {
+pub struct Checked {
     report_text: String,
     report_json: serde_json::Value,
     passed: bool,
     program: Option<String>,
     eval: Evaluation,
+    /// Why no program is written although the machine's checks passed.
+    refusal: Option<String>,
+}
+
+/// The program's header note when `--allow-unconverged` wrote it.
+const UNCONVERGED_NOTE: &str =
+    "written with --allow-unconverged: the model calls this path NOT CONVERGED";
+
+/// Exports as `export_path` does, and refuses a path the model calls not
+/// converged unless `allow_unconverged` (then the program's header says so).
+pub fn export_converged(
+    product: &Product,
+    path: &Path,
+    profile: &Profile,
+    round_corners: bool,
+    allow_unconverged: bool,
+) -> Result<Checked> {
+    let checked = export_path(product, path, profile, round_corners, Vec::new())?;
+    if checked.eval.metrics.converged {
+        return Ok(checked);
+    }
+    if allow_unconverged {
+        return export_path(
+            product,
+            path,
+            profile,
+            round_corners,
+            vec![UNCONVERGED_NOTE.into()],
+        );
+    }
+    Ok(Checked {
+        passed: false,
+        refusal: Some(
+            "the model calls this path NOT CONVERGED (as the machine runs it); \
+             pass --allow-unconverged to write its program anyway"
+                .into(),
+        ),
+        ..checked
+    })
 }
 
 /// Runs the export pipeline on a path and evaluates what the machine runs.
@@ -68,12 +111,13 @@ fn export_path(
     path: &Path,
     profile: &Profile,
     round_corners: bool,
+    notes: Vec<String>,
 ) -> Result<Checked> {
     let model = Model::new(product, ModelOptions::default());
     let amount = path.amount_mm3.unwrap_or(model.default_amount_mm3);
     let options = ExportOptions {
         round_corners,
-        notes: Vec::new(),
+        notes,
         corruption: None,
     };
     let out = export(product, path, amount, profile, &options)?;
@@ -85,6 +129,7 @@ fn export_path(
         passed: out.report.passed() && out.program.is_some(),
         program: out.program,
         eval,
+        refusal: None,
     })
 }
 
@@ -135,7 +180,13 @@ pub fn run_export(args: ExportArgs) -> Result<Outcome> {
             output.display()
         );
     }
-    let checked = export_path(&product, &path, &profile, args.round_corners)?;
+    let checked = export_converged(
+        &product,
+        &path,
+        &profile,
+        args.round_corners,
+        args.allow_unconverged,
+    )?;
     let written = match (&checked.program, checked.passed) {
         (Some(text), true) => {
             write_program(&output, text, args.force)
@@ -146,7 +197,12 @@ pub fn run_export(args: ExportArgs) -> Result<Outcome> {
     };
     print(&checked, args.json, written.as_ref())?;
     if written.is_none() {
-        eprintln!("timplan: the program was not written: a check failed (see the report)");
+        match &checked.refusal {
+            Some(why) => eprintln!("timplan: the program was not written: {why}"),
+            None => {
+                eprintln!("timplan: the program was not written: a check failed (see the report)")
+            }
+        }
         return Ok(Outcome::Refused);
     }
     Ok(Outcome::Ok)
@@ -171,10 +227,11 @@ pub fn run_check(args: CheckArgs) -> Result<Outcome> {
             passed: report.passed(),
             program: None,
             eval,
+            refusal: None,
         }
     } else {
         let path = inputs::path(&args.path)?;
-        export_path(&product, &path, &profile, args.round_corners)?
+        export_path(&product, &path, &profile, args.round_corners, Vec::new())?
     };
     print(&checked, args.json, None)?;
     Ok(if checked.passed {
@@ -205,10 +262,11 @@ pub fn export_into(
     profile: &Profile,
     dir: &std::path::Path,
     quiet: bool,
+    allow_unconverged: bool,
 ) -> Result<Option<PathBuf>> {
-    let mut checked = export_path(product, path, profile, false)?;
-    if !checked.passed {
-        let rounded = export_path(product, path, profile, true)?;
+    let mut checked = export_converged(product, path, profile, false, allow_unconverged)?;
+    if !checked.passed && checked.refusal.is_none() {
+        let rounded = export_converged(product, path, profile, true, allow_unconverged)?;
         if rounded.passed {
             checked = rounded;
         }
@@ -231,5 +289,26 @@ pub fn export_into(
     if !quiet {
         eprintln!("{}", checked.report_text);
     }
+    if let (None, Some(why)) = (&written, &checked.refusal) {
+        eprintln!("timplan: {why}");
+    }
     Ok(written)
+}
+
+/// Extensions of the shipped templates: the program files `optimize
+/// --machine` may have written into a result folder (`best.<ext>`).
+pub const PROGRAM_EXTENSIONS: [&str; 3] = ["ngc", "nc", "gcode"];
+
+/// `optimize --force`: removes the programs an earlier run wrote into
+/// `dir`, so that no stale program is left beside new results.
+pub fn remove_old_programs(dir: &std::path::Path) -> Result<Vec<PathBuf>> {
+    let mut removed = Vec::new();
+    for ext in PROGRAM_EXTENSIONS {
+        let file = dir.join(format!("best.{ext}"));
+        if file.is_file() {
+            std::fs::remove_file(&file).with_context(|| format!("removing {}", file.display()))?;
+            removed.push(file);
+        }
+    }
+    Ok(removed)
 }

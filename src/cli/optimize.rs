@@ -67,6 +67,10 @@ pub struct Args {
     /// passes, with corners rounded when that is what makes it pass.
     #[arg(long)]
     machine: Option<String>,
+    /// With --machine: write the program even when the model calls the best
+    /// path not converged (its header says so).
+    #[arg(long)]
+    allow_unconverged: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -152,6 +156,12 @@ pub fn run(args: Args) -> Result<Outcome> {
         seconds,
         evaluations: total,
     };
+    if args.force {
+        // No program of an earlier run may stay beside the new results.
+        for file in super::export::remove_old_programs(&out_dir)? {
+            eprintln!("  removed the earlier program {}", file.display());
+        }
+    }
     outputs::write_all(&out_dir, &run, &optimized, args.force)?;
     if args.json {
         println!(
@@ -174,6 +184,7 @@ pub fn run(args: Args) -> Result<Outcome> {
             profile,
             &out_dir,
             args.quiet || args.json,
+            args.allow_unconverged,
         )? {
             Some(file) => eprintln!("  wrote the program {}", file.display()),
             None => {
