@@ -123,7 +123,7 @@ pub fn plan_run(
         ));
     }
     let length_mm = path.length_mm();
-    if !(length_mm > 0.0) {
+    if length_mm.is_nan() || length_mm <= 0.0 {
         return Err(ExportError::NothingToDispense(format!(
             "the path's strokes have no length ({length_mm} mm)"
         )));
