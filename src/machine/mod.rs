@@ -15,6 +15,7 @@ pub mod geometry;
 pub mod keepout;
 pub mod locate;
 pub mod plan;
+mod plausible;
 pub mod profile;
 pub mod program_check;
 pub mod render;
