@@ -142,6 +142,21 @@ pub fn emit(
     profile: &Profile,
     corruption: Option<&Corruption>,
 ) -> Result<Emitted, EmitError> {
+    build(plan, profile, corruption, true)
+}
+
+/// The moves `emit` would list, without rendering the text (`text` is
+/// empty): what the amount solve needs on each of its steps.
+pub fn moves_only(plan: &ProgramPlan, profile: &Profile) -> Result<Emitted, EmitError> {
+    build(plan, profile, None, false)
+}
+
+fn build(
+    plan: &ProgramPlan,
+    profile: &Profile,
+    corruption: Option<&Corruption>,
+    with_text: bool,
+) -> Result<Emitted, EmitError> {
     let num = Numbers {
         decimals: profile.program.decimals as usize,
     };
@@ -453,6 +468,12 @@ pub fn emit(
             .map_or(String::new(), |n| n.to_string()),
         strokes,
     };
+    if !with_text {
+        return Ok(Emitted {
+            text: String::new(),
+            moves,
+        });
+    }
     let rendered = render(profile, style, &ctx)?;
     Ok(Emitted {
         text: layout(&rendered, profile)?,

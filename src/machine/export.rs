@@ -9,7 +9,7 @@ use super::as_run::{AsRun, AsRunError, as_run};
 use super::checks;
 use super::corners::{round_corners, slow_corners};
 use super::cycle::cycle_time;
-use super::emit::{Corruption, EmitError, Emitted, emit};
+use super::emit::{Corruption, EmitError, Emitted, emit, moves_only};
 use super::envelope::check_envelope;
 use super::feed::choose_feed;
 use super::geometry::RunStroke;
@@ -228,7 +228,7 @@ fn solve(
             strokes: strokes.clone(),
             feed,
         };
-        let emitted = emit(&plan, profile, opts.corruption.as_ref())?;
+        let emitted = moves_only(&plan, profile)?;
         let canon: Vec<Canon> = emitted.moves.iter().map(|m| m.canon.clone()).collect();
         let as_run = as_run(&canon, profile, piece_mm).map_err(ExportError::AsRun)?;
         // total(λ) is close to proportional, so the first step scales λ
@@ -259,7 +259,25 @@ fn solve(
             lambda / 4.0
         };
     }
-    best.map(|(_, b)| b).ok_or_else(|| {
+    let best = best.map(|(_, b)| b);
+    // The text once, for the bead chosen.
+    let best = match best {
+        Some((feed, _, as_run)) => {
+            let plan = ProgramPlan {
+                product_name: product.name.clone(),
+                notes: opts.notes.clone(),
+                strokes,
+                feed,
+            };
+            Some((
+                feed,
+                emit(&plan, profile, opts.corruption.as_ref())?,
+                as_run,
+            ))
+        }
+        None => None,
+    };
+    best.ok_or_else(|| {
         ExportError::NothingToDispense(format!("no bead lays {amount_mm3} mm³ on this machine"))
     })
 }
