@@ -269,3 +269,23 @@ fn an_output_folder_that_cannot_be_written_is_refused_before_the_runs() {
     assert!(!err.contains(&format!("{o}/.tmp")), "{err}");
     assert!(!out_dir.exists());
 }
+
+#[test]
+fn force_removes_the_program_an_earlier_run_wrote_beside_its_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let product = write_product(dir.path(), "pad.toml", SMALL_PAD);
+    let out_dir = dir.path().join("result");
+    let (p, o) = (product.to_str().unwrap(), out_dir.to_str().unwrap());
+    let first = timplan(&small_run(p, &["--out", o]));
+    assert!(out_dir.join("best.json").is_file(), "{}", stderr(&first));
+    // As `optimize --machine` leaves it; the new run has no program.
+    std::fs::write(out_dir.join("best.ngc"), "(an older program)\n").unwrap();
+    let forced = timplan(&small_run(p, &["--out", o, "--seed", "1", "--force"]));
+    assert!(forced.status.code() != Some(2), "{}", stderr(&forced));
+    assert!(!out_dir.join("best.ngc").exists(), "{}", stderr(&forced));
+    assert!(
+        stderr(&forced).contains("removed the earlier program"),
+        "{}",
+        stderr(&forced)
+    );
+}

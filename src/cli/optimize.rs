@@ -75,6 +75,10 @@ pub struct Args {
     /// Runs that `--select crosscheck` scores.
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     top: u32,
+    /// With --machine: write the program even when the model calls the best
+    /// path not converged (its header says so).
+    #[arg(long)]
+    allow_unconverged: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -220,6 +224,12 @@ pub fn run(args: Args) -> Result<Outcome> {
                 .to_string(),
         ),
     };
+    if args.force {
+        // No program of an earlier run may stay beside the new results.
+        for file in super::export::remove_old_programs(&out_dir)? {
+            eprintln!("  removed the earlier program {}", file.display());
+        }
+    }
     outputs::write_all(&out_dir, &run, &optimized, args.force)?;
     if args.json {
         let mut summary = outputs::summary_json(&run, &optimized, &out_dir);
@@ -248,6 +258,7 @@ pub fn run(args: Args) -> Result<Outcome> {
             profile,
             &out_dir,
             args.quiet || args.json,
+            args.allow_unconverged,
         )? {
             Some(file) => eprintln!("  wrote the program {}", file.display()),
             None => {

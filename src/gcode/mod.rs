@@ -1,7 +1,8 @@
-//! G-code: the parser (words with positions), the modal interpreter into
-//! canonical moves, and the emitter that renders programs through templates.
-//! Importer and emitter meet in the canonical moves of `canon`, not in text
-//! (`spec/programs.md`).
+//! G-code, the language alone: the parser (words with positions), the modal
+//! interpreter into canonical moves, and what those moves lay. It depends on
+//! nothing above it; the emitter, which renders a machine plan, lives in
+//! `machine::emit`. Importer and emitter meet in the canonical moves of
+//! `canon`, not in text (`spec/programs.md`).
 //!
 //! Reading a program: `parse` (text → blocks of words, `expr` values and
 //! `oword` statements), `flow` (runs the lines, O-word control flow),
@@ -15,7 +16,6 @@ pub mod arc;
 pub mod canon;
 pub mod codes;
 mod coords;
-pub mod emit;
 pub mod error;
 pub mod expr;
 mod flow;

@@ -119,6 +119,15 @@ pub const DEFAULT_MAX_BLOCKS: u64 = 10_000_000;
 
 /// A rapid speed for options built without a profile (mm/min).
 pub const DEFAULT_RAPID_MM_PER_MIN: f64 = 10_000.0;
+/// How a program commands the dispenser's setpoint: the `word` (`Q`, `S`)
+/// of the M code `m` (`M68 E0 Q…`, with the `selector` word `E0`), or,
+/// when `m` is `None`, the word wherever it stands (grbl's modal `S`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetpointWord {
+    pub m: Option<u32>,
+    pub selector: Option<(char, f64)>,
+    pub word: char,
+}
 
 /// Everything the reader needs to know about the machine.
 #[derive(Debug, Clone, PartialEq)]
@@ -148,6 +157,10 @@ pub struct ReadOptions {
     /// Blocks executed before the reader gives up on a program that never
     /// ends (an O-word loop): 10 million by default.
     pub max_blocks: u64,
+    /// An analog dispenser's setpoint, read as `Canon::Setpoint`.
+    pub setpoint: Option<SetpointWord>,
+    /// The letter of a pump axis (`E`, `A`, `W`), read as `Canon::Pump`.
+    pub pump_axis: Option<char>,
 }
 
 /// A dispenser command string that cannot be used.
@@ -174,6 +187,8 @@ impl ReadOptions {
             rapid_mm_per_min: DEFAULT_RAPID_MM_PER_MIN,
             dialect: DialectRules::of("linuxcnc"),
             max_blocks: DEFAULT_MAX_BLOCKS,
+            setpoint: None,
+            pump_axis: None,
         }
     }
 

@@ -2,7 +2,7 @@
 //! the command strings that the program will contain verbatim. Each problem
 //! names the field by its dotted TOML name; `locate` adds the line.
 
-use super::profile::Profile;
+use super::profile::{Kind, Profile};
 use super::selfcheck;
 use crate::gcode::canon::Timing;
 
@@ -46,6 +46,7 @@ pub fn problems(p: &Profile) -> Vec<Problem> {
             format!("must be 3 to 6, got {}", p.program.decimals),
         );
     }
+    super::plausible::program_numbers(p, &mut bad);
     if p.program.line_number_step == Some(0) {
         bad(
             "program.line_number_step",
@@ -79,20 +80,50 @@ pub fn problems(p: &Profile) -> Vec<Problem> {
         );
     }
     non_negative(&mut bad, "motion.min_segment", m.min_segment_mm);
-
-    let d = &p.dispenser;
-    if let Err(why) = check_command(&d.on) {
-        bad("dispenser.on", why);
+    non_negative(&mut bad, "motion.min_feed", m.min_feed_mm_per_min);
+    if let Some(f) = m.approach_feed_mm_per_min {
+        positive(&mut bad, "motion.approach_feed", f);
     }
-    if let Err(why) = check_command(&d.off) {
-        bad("dispenser.off", why);
-    }
-    if normalize_block(&d.on) == normalize_block(&d.off) {
+    if let Some(r) = m.arc_accel_ratio
+        && !(r > 0.0 && r <= 1.0)
+    {
         bad(
-            "dispenser.off",
-            format!("is the same block as dispenser.on ({:?})", d.on),
+            "motion.arc_accel_ratio",
+            format!("must be in (0, 1], got {r}"),
         );
     }
+    super::plausible::plausible_limits(p, &mut bad);
+
+    let d = &p.dispenser;
+    for (field, block) in [("dispenser.on", &d.on), ("dispenser.off", &d.off)] {
+        match block {
+            Some(block) => {
+                if let Err(why) = check_command(block) {
+                    bad(field, why);
+                }
+            }
+            None if d.kind != Kind::Axis => bad(
+                field,
+                "is missing: a valve or analog dispenser is switched by the program".into(),
+            ),
+            None => {}
+        }
+    }
+    if d.on.is_some() != d.off.is_some() {
+        bad(
+            "dispenser.off",
+            "the dispenser needs both an on and an off command, or neither".into(),
+        );
+    }
+    if let (Some(on), Some(off)) = (&d.on, &d.off)
+        && normalize_block(on) == normalize_block(off)
+    {
+        bad(
+            "dispenser.off",
+            format!("is the same block as dispenser.on ({on:?})"),
+        );
+    }
+    super::plausible::kind_problems(p, &mut bad);
     non_negative(&mut bad, "dispenser.rate_min", d.rate_min_mm3_per_s);
     positive(&mut bad, "dispenser.rate_max", d.rate_max_mm3_per_s);
     if d.rate_min_mm3_per_s > d.rate_max_mm3_per_s {
@@ -143,6 +174,16 @@ pub fn problems(p: &Profile) -> Vec<Problem> {
     }
     let h = &p.heights;
     non_negative(&mut bad, "heights.dispense_z", h.dispense_z_mm);
+    non_negative(&mut bad, "heights.snap_off", h.snap_off_mm);
+    if h.dispense_z_mm + h.snap_off_mm > h.safe_z_mm {
+        bad(
+            "heights.snap_off",
+            format!(
+                "{} mm above dispense_z = {} mm passes safe_z = {} mm",
+                h.snap_off_mm, h.dispense_z_mm, h.safe_z_mm
+            ),
+        );
+    }
     if h.dispense_z_mm >= h.safe_z_mm {
         bad(
             "heights.dispense_z",
@@ -229,6 +270,7 @@ fn reader_agreement(p: &Profile) -> Vec<Problem> {
             p.dispenser.off_timing,
         ),
     ] {
+        let Some(block) = block else { continue };
         match selfcheck::read_timing(p, &options, on) {
             None => out.push(problem(
                 if on { "dispenser.on" } else { "dispenser.off" },
@@ -258,7 +300,7 @@ fn timing_name(t: Timing) -> &'static str {
     }
 }
 
-fn positive(bad: &mut impl FnMut(&str, String), field: &str, v: f64) {
+pub(super) fn positive(bad: &mut impl FnMut(&str, String), field: &str, v: f64) {
     if !(v.is_finite() && v > 0.0) {
         bad(field, format!("must be a positive number, got {v}"));
     }
