@@ -5,6 +5,7 @@
 //! `cli → optimize / machine / gcode / report → model → product / path / geom`.
 
 pub mod clock;
+pub mod drawing;
 pub mod fsio;
 pub mod gcode;
 pub mod geom;

@@ -61,14 +61,31 @@ impl Region {
         }
     }
 
-    /// `cooling[1] (polygon)`: how messages name a region.
+    /// `cooling[1] (polygon)`, or `cooling[1] "pad left" (polygon)`: how
+    /// messages name a region.
     pub fn label(&self) -> String {
-        format!(
-            "{}[{}] ({})",
-            self.kind.table(),
-            self.index,
-            self.shape_name()
-        )
+        match &self.name {
+            None => format!(
+                "{}[{}] ({})",
+                self.kind.table(),
+                self.index,
+                self.shape_name()
+            ),
+            Some(name) => format!(
+                "{}[{}] \"{name}\" ({})",
+                self.kind.table(),
+                self.index,
+                self.shape_name()
+            ),
+        }
+    }
+
+    /// The region's name in tables: its name, else `cooling[1]`.
+    pub fn display_name(&self) -> String {
+        match &self.name {
+            Some(name) => name.clone(),
+            None => format!("{}[{}]", self.kind.table(), self.index),
+        }
     }
 
     pub(super) fn to_geo(&self) -> Polygon<f64> {

@@ -2,6 +2,7 @@
 //! (`spec/model.md §1`). A product is plain data, read from `product.toml`
 //! and validated on load; `raster` turns its regions into grid masks.
 
+pub mod drawing;
 mod geometry;
 mod parse;
 pub mod raster;
@@ -47,6 +48,9 @@ pub struct Region {
     pub holes: Vec<Vec<Point>>,
     /// The circle it was given as, if any (for pictures and reports).
     pub circle: Option<Circle>,
+    /// `name = "pad left"` on a typed region; `LAYER: ENTITY #HANDLE` on a
+    /// drawn one (`spec/cad.md`, "Regions get names").
+    pub name: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]

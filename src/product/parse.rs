@@ -45,16 +45,32 @@ pub enum ProductError {
 impl Product {
     /// Reads and validates a product file.
     pub fn load(file: &std::path::Path) -> Result<Product, ProductError> {
+        Product::load_with_notes(file).map(|(product, _)| product)
+    }
+
+    /// Reads and validates a product file, with the notes of its loading:
+    /// what was assumed or adjusted (`spec/cad.md`: assumed units, taboo
+    /// zones clipped at the domain's edge, ignored drawing entities).
+    pub fn load_with_notes(file: &std::path::Path) -> Result<(Product, Vec<String>), ProductError> {
         let name = file.display().to_string();
         let text = std::fs::read_to_string(file).map_err(|source| ProductError::Io {
             file: name.clone(),
             source,
         })?;
-        Product::from_toml_str(&text, &name)
+        Product::from_toml_str_with_notes(&text, &name)
     }
 
-    /// Parses and validates product text; `file` names it in errors.
+    /// Parses and validates product text; `file` names it in errors (and
+    /// places a `[drawing]` file relative to it).
     pub fn from_toml_str(text: &str, file: &str) -> Result<Product, ProductError> {
+        Product::from_toml_str_with_notes(text, file).map(|(product, _)| product)
+    }
+
+    /// `from_toml_str` with the notes of `load_with_notes`.
+    pub fn from_toml_str_with_notes(
+        text: &str,
+        file: &str,
+    ) -> Result<(Product, Vec<String>), ProductError> {
         let src = Source { file, text };
         let doc = DeTable::parse(text).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
@@ -70,10 +86,13 @@ impl Product {
     }
 }
 
-fn read_product(top: &Table<'_, '_>) -> Result<Product, ProductError> {
+/// The product and what its loading has to say (assumed units, clipped
+/// zones, ignored drawing entities).
+fn read_product(top: &Table<'_, '_>) -> Result<(Product, Vec<String>), ProductError> {
     let src = top.src;
     top.check_keys(&[
         "name",
+        "drawing",
         "domain",
         "process",
         "cooling",
@@ -82,10 +101,27 @@ fn read_product(top: &Table<'_, '_>) -> Result<Product, ProductError> {
         "split",
     ])?;
     let name = top.require("name")?.string(src)?.to_string();
-    let domain_table = top
-        .table("domain")?
-        .ok_or_else(|| missing_table(top, "domain", "`width` and `height`"))?;
-    let domain = read_domain(&domain_table)?;
+    let domain = top.table("domain")?.map(|t| read_domain(&t)).transpose()?;
+    let mut cooling = regions::read_regions(top, RegionKind::Cooling)?;
+    let mut taboo = regions::read_regions(top, RegionKind::Taboo)?;
+    let mut notes = Vec::new();
+    let domain = match (top.table("drawing")?, domain) {
+        (Some(t), domain) => {
+            let drawn = super::drawing::read(&t, domain, [cooling.len(), taboo.len()])?;
+            cooling.extend(drawn.cooling);
+            taboo.extend(drawn.taboo);
+            notes = drawn.notes;
+            drawn.domain
+        }
+        (None, Some(domain)) => domain,
+        (None, None) => {
+            return Err(missing_table(
+                top,
+                "domain",
+                "`width` and `height` (or a [drawing] to take it from)",
+            ));
+        }
+    };
     let process_table = top
         .table("process")?
         .ok_or_else(|| missing_table(top, "process", "`gap` and `bead_width`"))?;
@@ -95,8 +131,6 @@ fn read_product(top: &Table<'_, '_>) -> Result<Product, ProductError> {
         None => ObjectiveConfig::default(),
     };
 
-    let cooling = regions::read_regions(top, RegionKind::Cooling)?;
-    let taboo = regions::read_regions(top, RegionKind::Taboo)?;
     if cooling.is_empty() {
         return Err(ProductError::Invalid {
             file: src.file.to_string(),
@@ -105,7 +139,8 @@ fn read_product(top: &Table<'_, '_>) -> Result<Product, ProductError> {
                 .into(),
         });
     }
-    regions::check_regions(top, &domain, &cooling, &taboo)?;
+    let (taboo, clip_notes) = regions::check_regions(top, &domain, &cooling, taboo)?;
+    notes.extend(clip_notes);
 
     let split_tables = top.tables("split")?;
     let splits = split_tables
@@ -124,7 +159,7 @@ fn read_product(top: &Table<'_, '_>) -> Result<Product, ProductError> {
     if let Err((i, message)) = super::split::check_splits(&product) {
         return Err(src.error(&split_tables[i].span, message));
     }
-    Ok(product)
+    Ok((product, notes))
 }
 
 fn missing_table(top: &Table<'_, '_>, name: &str, keys: &str) -> ProductError {

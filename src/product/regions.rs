@@ -21,8 +21,24 @@ pub(super) fn read_regions(
 
 fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Region, ProductError> {
     let src = t.src;
-    t.check_keys(&["outer", "holes", "circle"])?;
-    let polygon_label = format!("{}[{index}] (polygon)", kind.table());
+    t.check_keys(&["name", "outer", "holes", "circle"])?;
+    let name = match t.get("name") {
+        None => None,
+        Some(field) => {
+            let text = field.string(src)?.trim();
+            if text.is_empty() {
+                return Err(src.error(
+                    &field.span,
+                    format!("{} must not be empty (or leave it out)", field.name),
+                ));
+            }
+            Some(text.to_string())
+        }
+    };
+    let polygon_label = match &name {
+        None => format!("{}[{index}] (polygon)", kind.table()),
+        Some(name) => format!("{}[{index}] \"{name}\" (polygon)", kind.table()),
+    };
     match (t.get("outer"), t.get("circle")) {
         (Some(_), Some(circle)) => Err(src.error(
             &circle.span,
@@ -59,6 +75,7 @@ fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Regi
                 outer,
                 holes,
                 circle: None,
+                name,
             })
         }
         (None, Some(circle_field)) => {
@@ -95,22 +112,52 @@ fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Regi
                 outer,
                 holes: Vec::new(),
                 circle: Some(circle),
+                name,
             })
         }
     }
 }
 
 /// Spec §1, between regions: inside the domain, no overlap within a kind,
-/// no taboo zone over the cooling surface. Touching is allowed.
+/// no taboo zone over the cooling surface. Touching is allowed. A taboo
+/// zone that sticks out of the domain is clipped to it (`spec/cad.md`,
+/// "Taboo zones at the part's edge"): the zones are returned so, with a
+/// note for each one clipped.
 pub(super) fn check_regions(
     top: &Table<'_, '_>,
     domain: &Domain,
     cooling: &[(Region, Range<usize>)],
-    taboo: &[(Region, Range<usize>)],
-) -> Result<(), ProductError> {
+    taboo: Vec<(Region, Range<usize>)>,
+) -> Result<(Vec<(Region, Range<usize>)>, Vec<String>), ProductError> {
     let src = top.src;
     let rect = [0.0, 0.0, domain.width, domain.height];
-    for (region, span) in cooling.iter().chain(taboo) {
+    let mut notes = Vec::new();
+    let mut clipped = Vec::with_capacity(taboo.len());
+    for (region, span) in taboo {
+        let outside = geometry::area_outside(&region, rect);
+        if outside <= AREA_REL_TOL * region.area_mm2() {
+            clipped.push((region, span));
+            continue;
+        }
+        let pieces = super::split::pieces_in(&region, rect);
+        notes.push(format!(
+            "{} sticks out of the domain [0, {}] × [0, {}] mm: clipped to it ({:.6} mm² of its \
+             {:.6} mm² lay outside{})",
+            region.label(),
+            domain.width,
+            domain.height,
+            outside,
+            region.area_mm2(),
+            match pieces.len() {
+                0 => ", none inside: dropped".to_string(),
+                1 => String::new(),
+                n => format!(", {n} pieces inside"),
+            }
+        ));
+        clipped.extend(pieces.into_iter().map(|piece| (piece, span.clone())));
+    }
+    let taboo = clipped;
+    for (region, span) in cooling {
         let outside = geometry::area_outside(region, rect);
         if outside > AREA_REL_TOL * region.area_mm2() {
             return Err(src.error(
@@ -126,7 +173,7 @@ pub(super) fn check_regions(
             ));
         }
     }
-    for regions in [cooling, taboo] {
+    for regions in [cooling, &taboo[..]] {
         for (j, (b, span)) in regions.iter().enumerate() {
             for (a, _) in &regions[..j] {
                 if geometry::overlaps(a, b) {
@@ -144,7 +191,7 @@ pub(super) fn check_regions(
             }
         }
     }
-    for (t, span) in taboo {
+    for (t, span) in &taboo {
         for (c, _) in cooling {
             if geometry::overlaps(t, c) {
                 return Err(src.error(
@@ -160,5 +207,5 @@ pub(super) fn check_regions(
             }
         }
     }
-    Ok(())
+    Ok((taboo, notes))
 }

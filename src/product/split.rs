@@ -143,29 +143,46 @@ fn check_points(product: &Product, i: usize) -> Result<(), (usize, String)> {
 /// afresh per kind. Slivers below the area tolerance are dropped.
 fn clipped_regions(regions: &[Region], window: [f64; 4]) -> Vec<Region> {
     let mut out: Vec<Region> = Vec::new();
-    let frame = rect_polygon(window);
     for region in regions {
-        let b = region.bounds();
-        if b[0] >= window[0] && b[1] >= window[1] && b[2] <= window[2] && b[3] <= window[3] {
+        for piece in pieces_in(region, window) {
             out.push(Region {
                 index: out.len(),
-                ..region.clone()
+                ..piece
             });
-            continue;
         }
-        if !(b[0] < window[2] && window[0] < b[2] && b[1] < window[3] && window[1] < b[3]) {
-            continue;
-        }
-        let tol = AREA_REL_TOL * region.area_mm2()
-            + rounding_area_mm2(
-                b,
-                window,
-                perimeter_mm(region) + 2.0 * (window[2] - window[0] + window[3] - window[1]),
-            );
-        for piece in region.to_geo().intersection(&frame) {
-            if piece.unsigned_area() <= tol {
-                continue;
-            }
+    }
+    out
+}
+
+/// The parts of `region` inside `window`: the region itself when it lies
+/// inside, else each piece of the intersection as a polygon (its circle
+/// forgotten, its name kept, `(part k)` added when it falls apart).
+/// Slivers below the area tolerance are dropped.
+pub(super) fn pieces_in(region: &Region, window: [f64; 4]) -> Vec<Region> {
+    let b = region.bounds();
+    if b[0] >= window[0] && b[1] >= window[1] && b[2] <= window[2] && b[3] <= window[3] {
+        return vec![region.clone()];
+    }
+    if !(b[0] < window[2] && window[0] < b[2] && b[1] < window[3] && window[1] < b[3]) {
+        return Vec::new();
+    }
+    let tol = AREA_REL_TOL * region.area_mm2()
+        + rounding_area_mm2(
+            b,
+            window,
+            perimeter_mm(region) + 2.0 * (window[2] - window[0] + window[3] - window[1]),
+        );
+    let pieces: Vec<_> = region
+        .to_geo()
+        .intersection(&rect_polygon(window))
+        .into_iter()
+        .filter(|piece| piece.unsigned_area() > tol)
+        .collect();
+    let count = pieces.len();
+    pieces
+        .into_iter()
+        .enumerate()
+        .map(|(k, piece)| {
             let mut outer = from_line_string(piece.exterior());
             if ring_signed_area(&outer) < 0.0 {
                 outer.reverse();
@@ -181,16 +198,21 @@ fn clipped_regions(regions: &[Region], window: [f64; 4]) -> Vec<Region> {
                     hole
                 })
                 .collect();
-            out.push(Region {
+            let name = match (&region.name, count) {
+                (name, 1) => name.clone(),
+                (Some(name), _) => Some(format!("{name} (part {})", k + 1)),
+                (None, _) => None,
+            };
+            Region {
                 kind: region.kind,
-                index: out.len(),
+                index: region.index,
                 outer,
                 holes,
                 circle: None,
-            });
-        }
-    }
-    out
+                name,
+            }
+        })
+        .collect()
 }
 
 fn shifted(mut region: Region, origin: Point) -> Region {

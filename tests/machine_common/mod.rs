@@ -50,6 +50,7 @@ pub fn product(name: &str) -> Product {
         outer,
         holes: vec![],
         circle: None,
+        name: None,
     };
     Product {
         name: name.to_string(),

@@ -380,6 +380,7 @@ impl SmallScene {
                 outer: ring(COOLING_RECT),
                 holes: vec![],
                 circle: None,
+                name: None,
             }],
             taboo: vec![Region {
                 kind: RegionKind::Taboo,
@@ -387,6 +388,7 @@ impl SmallScene {
                 outer: ring(TABOO_RECT),
                 holes: vec![],
                 circle: None,
+                name: None,
             }],
             path,
             cool,

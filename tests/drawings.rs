@@ -1,0 +1,280 @@
+//! Products from DXF drawings (`spec/cad.md`), on drawings written by an
+//! independent writer (ezdxf, `tests/data/drawings/make_drawings.py`).
+
+use std::path::{Path as FsPath, PathBuf};
+
+use timplan::model::{Model, ModelOptions};
+use timplan::path::Path;
+use timplan::product::{Masks, Product};
+
+fn data(name: &str) -> PathBuf {
+    FsPath::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/drawings")
+        .join(name)
+}
+
+/// A product with a `[drawing]` table, as if in tests/data/drawings/.
+fn drawn(drawing: &str, extra: &str) -> Result<(Product, Vec<String>), String> {
+    let text = format!(
+        "name = \"plate\"\n[drawing]\nfile = \"{drawing}\"\n{extra}\n\
+         [process]\ngap = 0.4\nbead_width = 2.0\n"
+    );
+    let file = data("product.toml");
+    Product::from_toml_str_with_notes(&text, &file.display().to_string()).map_err(|e| e.to_string())
+}
+
+const PLATE_DOMAIN: &str = "[domain]\nwidth = 60.0\nheight = 40.0\ncell = 1.0\n";
+
+fn plate(drawing: &str, origin: [f64; 2]) -> (Product, Vec<String>) {
+    let extra = format!(
+        "cooling = [\"TIM\"]\ntaboo = [\"screws\", \"KEEPOUT*\"]\norigin = [{:?}, {:?}]\n{PLATE_DOMAIN}",
+        origin[0], origin[1]
+    );
+    drawn(drawing, &extra).unwrap()
+}
+
+fn typed_plate() -> Product {
+    Product::load(&data("plate-typed.toml")).unwrap()
+}
+
+/// A serpentine over both pads and the keep-out's edge.
+fn serpentine() -> Path {
+    let mut stroke = Vec::new();
+    for (k, y) in [10.0, 14.0, 18.0, 22.0, 26.0, 30.0].iter().enumerate() {
+        let (a, b) = if k % 2 == 0 { (9.0, 53.0) } else { (53.0, 9.0) };
+        stroke.push([a, *y]);
+        stroke.push([b, *y]);
+    }
+    Path::from_strokes(vec![stroke, vec![[31.0, 36.0], [49.0, 36.0]]])
+}
+
+fn assert_same_product(drawn: &Product, typed: &Product, what: &str) {
+    let (a, b) = (Masks::new(drawn), Masks::new(typed));
+    assert_eq!(a.grid, b.grid, "{what}: grid");
+    for (name, x, y) in [("cool", &a.cool, &b.cool), ("tab", &a.tab, &b.tab)] {
+        for (i, (u, v)) in x.iter().zip(y).enumerate() {
+            assert!((u - v).abs() <= 1e-9, "{what}: M_{name}[{i}] {u} vs {v}");
+        }
+    }
+    let options = ModelOptions::default();
+    let (ma, mb) = (
+        Model::new(drawn, options.clone()),
+        Model::new(typed, options),
+    );
+    let path = serpentine();
+    let ea = ma.evaluate(&path, &mut ma.workspace()).unwrap();
+    let eb = mb.evaluate(&path, &mut mb.workspace()).unwrap();
+    let pairs = [
+        ("objective", ea.objective, eb.objective),
+        ("coverage", ea.metrics.coverage, eb.metrics.coverage),
+        ("taboo", ea.metrics.taboo, eb.metrics.taboo),
+        ("void", ea.metrics.void, eb.metrics.void),
+        ("amount", ea.metrics.amount_mm3, eb.metrics.amount_mm3),
+        ("lost", ea.metrics.lost_mm3, eb.metrics.lost_mm3),
+    ];
+    for (name, u, v) in pairs {
+        assert!(
+            (u - v).abs() <= 1e-9 * v.abs().max(1.0),
+            "{what}: {name} {u} vs {v}"
+        );
+    }
+    assert!(ea.metrics.coverage > 0.3, "the path covers something");
+    assert!(ea.metrics.taboo > 0.0, "and touches the keep-out");
+}
+
+#[test]
+fn every_version_and_unit_of_the_plate_is_the_typed_product() {
+    let typed = typed_plate();
+    for (file, origin) in [
+        ("plate-r12.dxf", [100.0, 50.0]),
+        ("plate-r2018.dxf", [100.0, 50.0]),
+        ("plate-r2000-inch.dxf", [100.0 / 25.4, 50.0 / 25.4]),
+    ] {
+        let (product, notes) = plate(file, origin);
+        assert_eq!(product.cooling.len(), 2, "{file}: two pads");
+        assert_eq!(product.cooling.iter().map(|r| r.holes.len()).sum::<usize>(), 1);
+        assert_eq!(product.taboo.len(), 5, "{file}: four screws and the keep-out");
+        assert_eq!(
+            product.taboo.iter().filter(|r| r.circle.is_some()).count(),
+            4,
+            "{file}: screws through block inserts stay circles"
+        );
+        assert_same_product(&product, &typed, file);
+        let text = notes.join("\n");
+        assert!(text.contains("clipped to it"), "{file}: {text}");
+        assert!(text.contains("TEXT ×1"), "{file}: ignored text counted: {text}");
+        assert_eq!(
+            text.contains("assumed mm"),
+            file.contains("r12"),
+            "{file}: only R12 has no $INSUNITS: {text}"
+        );
+    }
+}
+
+#[test]
+fn drawn_regions_are_named_by_layer_and_handle() {
+    let (product, _) = plate("plate-r2018.dxf", [100.0, 50.0]);
+    let names: Vec<String> = product.taboo.iter().map(|r| r.display_name()).collect();
+    assert!(
+        names
+            .iter()
+            .any(|n| n.starts_with("SCREWS: CIRCLE #") && n.contains("in block SCREW (INSERT #")),
+        "{names:?}"
+    );
+    assert!(names.iter().any(|n| n.starts_with("KEEPOUT-USB: LWPOLYLINE #")));
+}
+
+#[test]
+fn without_a_domain_the_drawn_extent_grows_by_the_margin() {
+    let (product, notes) = drawn(
+        "plate-r2018.dxf",
+        "cooling = [\"TIM\"]\ntaboo = [\"SCREWS\"]\nmargin = 2.0",
+    )
+    .unwrap();
+    // Screws from (1.5, 1.5) to (58.5, 38.5) in the plate's frame.
+    let d = product.domain;
+    assert!((d.width - 61.0).abs() < 1e-9 && (d.height - 41.0).abs() < 1e-9, "{d:?}");
+    assert!((d.cell - 61.0 / 50.0).abs() < 1e-12);
+    assert!(notes.iter().any(|n| n.contains("grown by 2 mm")), "{notes:?}");
+    let c = product.taboo[0].circle.unwrap().center;
+    assert!(c[0] >= 4.0 - 1.5 + 2.0 - 1e-9, "{c:?}");
+}
+
+/// Distance from `p` to the closed polygon's boundary.
+fn to_ring(p: [f64; 2], ring: &[[f64; 2]]) -> f64 {
+    let n = ring.len();
+    (0..n)
+        .map(|i| seg_dist(p, ring[i], ring[(i + 1) % n]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn seg_dist(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    timplan::geom::dist2_point_segment(p, a, b).sqrt()
+}
+
+#[test]
+fn curves_meet_the_chord_error_rule() {
+    // Cell 1 mm: chord error at most 0.05 mm. The reference is ezdxf's own
+    // flattening to 1e-4 mm.
+    let (product, _) = drawn(
+        "curves-r2018.dxf",
+        "cooling = [\"TIM\"]\n[domain]\nwidth = 80.0\nheight = 90.0\ncell = 1.0\n",
+    )
+    .unwrap();
+    let reference: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data("curves.json")).unwrap()).unwrap();
+    let reference = reference.as_object().unwrap();
+    assert_eq!(product.cooling.len(), reference.len());
+    let tol = 1.0 / 20.0;
+    let ref_err = 1e-4;
+    for region in &product.cooling {
+        let name = region.display_name();
+        let handle = name.split('#').nth(1).unwrap().split(' ').next().unwrap();
+        let dense: Vec<[f64; 2]> = reference[handle]["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+            .collect();
+        let ours = &region.outer;
+        // Every vertex lies on the curve; the curve is never farther than
+        // the tolerance from the polygon; and not too finely cut either.
+        for &v in ours {
+            let d = to_ring(v, &dense);
+            assert!(d <= ref_err + 1e-9, "{name}: vertex {v:?} is {d} mm off the curve");
+        }
+        let worst = dense.iter().map(|&p| to_ring(p, ours)).fold(0.0, f64::max);
+        assert!(worst <= tol + ref_err, "{name}: chord error {worst} mm");
+        assert!(worst > tol / 8.0, "{name}: cut far finer than needed ({worst} mm)");
+        assert!(region.circle.is_none(), "a cooling circle follows the chord rule");
+    }
+}
+
+fn error_of(drawing: &str, extra: &str) -> String {
+    match drawn(drawing, &format!("{extra}\n{PLATE_DOMAIN}")) {
+        Ok(_) => panic!("{drawing} was accepted"),
+        Err(e) => e,
+    }
+}
+
+#[test]
+fn an_open_chain_names_its_loose_ends() {
+    let e = error_of("err-open-chain.dxf", "cooling = [\"TIM\"]");
+    assert!(e.contains("err-open-chain.dxf: layer TIM, LINE #"), "{e}");
+    assert!(e.contains("does not close into a ring"), "{e}");
+    assert!(e.contains("(0.000000, 10.500000)") && e.contains("(0.000000, 10.000000)"), "{e}");
+    assert!(e.contains("0.500000 mm apart"), "{e}");
+}
+
+#[test]
+fn an_unknown_layer_lists_the_layers_there_are() {
+    let e = error_of("plate-r2018.dxf", "cooling = [\"TIMM\"]");
+    assert!(e.contains("no layer matches \"TIMM\""), "{e}");
+    assert!(e.contains("KEEPOUT-USB") && e.contains("TIM"), "{e}");
+    assert!(e.starts_with(&data("product.toml").display().to_string()), "{e}");
+}
+
+#[test]
+fn an_empty_layer_says_what_it_holds() {
+    let e = error_of(
+        "err-empty-layer.dxf",
+        "cooling = [\"TIM\"]\ntaboo = [\"KEEPOUT-USB\"]",
+    );
+    assert!(e.contains("layer \"KEEPOUT-USB\" is empty"), "{e}");
+    assert!(e.contains("TEXT ×1"), "{e}");
+}
+
+#[test]
+fn cooling_regions_from_two_layers_must_not_overlap() {
+    let e = error_of("err-overlap.dxf", "cooling = [\"TIM\", \"PADS\"]");
+    assert!(e.contains("overlaps"), "{e}");
+    assert!(e.contains("\"PADS: LWPOLYLINE #") && e.contains("\"TIM: LWPOLYLINE #"), "{e}");
+    assert!(e.contains("12.000000 mm²"), "{e}");
+}
+
+#[test]
+fn a_self_intersecting_polyline_is_refused_where_it_crosses() {
+    let e = error_of("err-self-intersecting.dxf", "cooling = [\"TIM\"]");
+    assert!(e.contains("layer TIM, LWPOLYLINE #"), "{e}");
+    assert!(e.contains("intersects itself"), "{e}");
+}
+
+#[test]
+fn a_drawing_without_units_is_read_as_mm_and_says_so() {
+    let (product, notes) = drawn("err-no-units.dxf", &format!("cooling = [\"TIM\"]\n{PLATE_DOMAIN}"))
+        .unwrap();
+    assert!(
+        notes.iter().any(|n| n.contains("gives no units") && n.contains("assumed mm")),
+        "{notes:?}"
+    );
+    assert!((product.cooling[0].area_mm2() - 100.0).abs() < 1e-9);
+    // Told otherwise, the same drawing is in inches.
+    let (product, notes) = drawn(
+        "err-no-units.dxf",
+        "cooling = [\"TIM\"]\nunits = \"inch\"\n[domain]\nwidth = 300.0\nheight = 300.0\n",
+    )
+    .unwrap();
+    assert!(notes.iter().all(|n| !n.contains("assumed")), "{notes:?}");
+    assert!((product.cooling[0].area_mm2() - 100.0 * 25.4 * 25.4).abs() < 1e-6);
+}
+
+#[test]
+fn unreadable_drawings_and_bad_tables_are_clear_errors() {
+    let e = error_of("err-not-dxf.dxf", "cooling = [\"TIM\"]");
+    assert!(e.contains("err-not-dxf.dxf: cannot read the drawing"), "{e}");
+    let e = error_of("missing.dxf", "cooling = [\"TIM\"]");
+    assert!(e.contains("missing.dxf: cannot read the drawing"), "{e}");
+    let e = error_of("plate-r2018.dxf", "cooling = [\"TIM\"]\nunits = \"furlong\"");
+    assert!(e.contains("is not a unit; accepted: mm, cm, m, um, inch"), "{e}");
+    let e = error_of("plate-r2018.dxf", "colling = [\"TIM\"]");
+    assert!(e.contains("unknown key `colling` in drawing"), "{e}");
+    let e = error_of("plate-r2018.dxf", "");
+    assert!(e.contains("[drawing] maps no layer"), "{e}");
+}
+
+#[test]
+fn a_cooling_region_sticking_out_of_the_domain_is_still_an_error() {
+    let e = error_of("plate-r2018.dxf", "cooling = [\"KEEPOUT*\"]\norigin = [100.0, 50.0]");
+    assert!(e.contains("lies partly outside the domain"), "{e}");
+    assert!(e.contains("KEEPOUT-USB: LWPOLYLINE #"), "{e}");
+}
