@@ -278,3 +278,173 @@ fn a_cooling_region_sticking_out_of_the_domain_is_still_an_error() {
     assert!(e.contains("lies partly outside the domain"), "{e}");
     assert!(e.contains("KEEPOUT-USB: LWPOLYLINE #"), "{e}");
 }
+
+mod written_back {
+    //! A random product written as a DXF (by the `dxf` crate, ASCII or
+    //! binary) and read back gives the same masks, to the clipping
+    //! tolerance of spec/model.md §1 (1e-9 per cell).
+    use super::*;
+    use dxf::entities::{Circle, Entity, EntityType, Line, LwPolyline};
+    use dxf::{LwPolylineVertex, Point as DxfPoint};
+    use proptest::prelude::*;
+
+    /// A star-shaped ring around `c` (radii `r`, sorted angles): simple.
+    fn star(c: [f64; 2], radii: &[f64], turn: f64) -> Vec<[f64; 2]> {
+        let n = radii.len();
+        (0..n)
+            .map(|k| {
+                let a = turn + 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                [c[0] + radii[k] * a.cos(), c[1] + radii[k] * a.sin()]
+            })
+            .collect()
+    }
+
+    #[derive(Debug, Clone)]
+    enum Slot {
+        Empty,
+        /// A cooling star, maybe with a square hole, drawn as a polyline or
+        /// as lines.
+        Pad {
+            radii: Vec<f64>,
+            turn: f64,
+            hole: bool,
+            as_lines: bool,
+        },
+        Screw {
+            radius: f64,
+        },
+    }
+
+    fn slot() -> impl Strategy<Value = Slot> {
+        prop_oneof![
+            Just(Slot::Empty),
+            (
+                prop::collection::vec(2.5..4.8f64, 3..12),
+                0.0..6.3f64,
+                any::<bool>(),
+                any::<bool>()
+            )
+                .prop_map(|(radii, turn, hole, as_lines)| Slot::Pad {
+                    radii,
+                    turn,
+                    hole,
+                    as_lines
+                }),
+            (0.3..4.9f64).prop_map(|radius| Slot::Screw { radius }),
+        ]
+    }
+
+    fn fmt_ring(ring: &[[f64; 2]]) -> String {
+        let pts: Vec<String> = ring.iter().map(|p| format!("[{:?}, {:?}]", p[0], p[1])).collect();
+        format!("[{}]", pts.join(", "))
+    }
+
+    fn add(drawing: &mut dxf::Drawing, layer: &str, specific: EntityType) {
+        let mut entity = Entity::new(specific);
+        entity.common.layer = layer.to_string();
+        drawing.add_entity(entity);
+    }
+
+    fn polyline(ring: &[[f64; 2]]) -> EntityType {
+        let mut poly = LwPolyline::default();
+        poly.flags = 1;
+        poly.vertices = ring
+            .iter()
+            .map(|p| LwPolylineVertex {
+                x: p[0],
+                y: p[1],
+                ..Default::default()
+            })
+            .collect();
+        EntityType::LwPolyline(poly)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+        #[test]
+        fn a_product_written_as_dxf_reads_back_to_the_same_masks(
+            slots in prop::collection::vec(slot(), 6),
+            cell in 0.35..2.0f64,
+            origin in (-50.0..50.0f64, -50.0..50.0f64),
+            binary in any::<bool>(),
+        ) {
+            let mut typed = format!(
+                "name = \"p\"\n[domain]\nwidth = 30.0\nheight = 20.0\ncell = {cell:?}\n\
+                 [process]\ngap = 0.4\nbead_width = 2.0\n"
+            );
+            let mut dxf = dxf::Drawing::new();
+            dxf.header.version = dxf::enums::AcadVersion::R2000;
+            dxf.header.default_drawing_units = dxf::enums::Units::Millimeters;
+            let to_drawing = |p: [f64; 2]| [p[0] + origin.0, p[1] + origin.1];
+            let mut any_pad = false;
+            for (k, slot) in slots.iter().enumerate() {
+                let c = [5.0 + 10.0 * (k % 3) as f64, 5.0 + 10.0 * (k / 3) as f64];
+                match slot {
+                    Slot::Empty => {}
+                    Slot::Pad { radii, turn, hole, as_lines } => {
+                        any_pad = true;
+                        let outer = star(c, radii, *turn);
+                        let square = vec![
+                            [c[0] - 1.0, c[1] - 1.0], [c[0] + 1.0, c[1] - 1.0],
+                            [c[0] + 1.0, c[1] + 1.0], [c[0] - 1.0, c[1] + 1.0],
+                        ];
+                        typed += &format!("[[cooling]]\nouter = {}\n", fmt_ring(&outer));
+                        if *hole {
+                            typed += &format!("holes = [{}]\n", fmt_ring(&square));
+                        }
+                        let drawn: Vec<[f64; 2]> = outer.iter().map(|&p| to_drawing(p)).collect();
+                        if *as_lines {
+                            for i in 0..drawn.len() {
+                                let (a, b) = (drawn[i], drawn[(i + 1) % drawn.len()]);
+                                add(&mut dxf, "TIM", EntityType::Line(Line::new(
+                                    DxfPoint::new(a[0], a[1], 0.0),
+                                    DxfPoint::new(b[0], b[1], 0.0),
+                                )));
+                            }
+                        } else {
+                            add(&mut dxf, "TIM", polyline(&drawn));
+                        }
+                        if *hole {
+                            let drawn: Vec<[f64; 2]> = square.iter().map(|&p| to_drawing(p)).collect();
+                            add(&mut dxf, "TIM", polyline(&drawn));
+                        }
+                    }
+                    Slot::Screw { radius } => {
+                        typed += &format!(
+                            "[[taboo]]\ncircle = {{ center = [{:?}, {:?}], radius = {radius:?} }}\n",
+                            c[0], c[1]
+                        );
+                        let d = to_drawing(c);
+                        add(&mut dxf, "SCREWS", EntityType::Circle(Circle::new(
+                            DxfPoint::new(d[0], d[1], 0.0), *radius,
+                        )));
+                    }
+                }
+            }
+            prop_assume!(any_pad);
+            let dir = tempfile::tempdir().unwrap();
+            let file = dir.path().join("random.dxf");
+            if binary {
+                dxf.save_file_binary(&file).unwrap();
+            } else {
+                dxf.save_file(&file).unwrap();
+            }
+            let typed = Product::from_toml_str(&typed, "typed.toml").unwrap();
+            let drawn_text = format!(
+                "name = \"p\"\n[drawing]\nfile = \"random.dxf\"\ncooling = [\"TIM\"]\n\
+                 taboo = [\"SCREWS\"]\norigin = [{:?}, {:?}]\n\
+                 [domain]\nwidth = 30.0\nheight = 20.0\ncell = {cell:?}\n\
+                 [process]\ngap = 0.4\nbead_width = 2.0\n",
+                origin.0, origin.1
+            );
+            let product_file = dir.path().join("product.toml");
+            let drawn = Product::from_toml_str(&drawn_text, &product_file.display().to_string())
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let (a, b) = (Masks::new(&drawn), Masks::new(&typed));
+            prop_assert_eq!(a.grid, b.grid);
+            for (x, y) in a.cool.iter().zip(&b.cool).chain(a.tab.iter().zip(&b.tab)) {
+                prop_assert!((x - y).abs() <= 1e-9, "{} vs {}", x, y);
+            }
+        }
+    }
+}
