@@ -448,3 +448,128 @@ mod written_back {
         }
     }
 }
+
+mod cli {
+    //! `product from-dxf`, `import DRAWING.dxf` and `evaluate`'s regions.
+    use super::*;
+    use std::process::Command;
+
+    fn timplan(args: &[&str]) -> std::process::Output {
+        Command::new(env!("CARGO_BIN_EXE_timplan"))
+            .args(args)
+            .output()
+            .unwrap()
+    }
+
+    fn sample(name: &str) -> String {
+        FsPath::new(env!("CARGO_MANIFEST_DIR"))
+            .join("samples")
+            .join(name)
+            .display()
+            .to_string()
+    }
+
+    #[test]
+    fn from_dxf_writes_the_product_the_drawing_table_reads() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("product.toml");
+        let run = timplan(&[
+            "product", "from-dxf", &sample("f-dxf-baseplate.dxf"),
+            "--cooling", "TIM", "--taboo", "SCREWS", "KEEPOUT*",
+            "--origin", "200", "100", "--domain", "70", "50", "--cell", "1",
+            "--gap", "0.4", "--bead-width", "2", "-o", out.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(run.status.success(), "{stderr}");
+        assert!(stderr.contains("clipped to it"), "{stderr}");
+        let written = Product::load(&out).unwrap();
+        let drawn = Product::load(FsPath::new(&sample("f-dxf-baseplate.toml"))).unwrap();
+        // The typed-out file holds the same numbers, bit for bit.
+        assert_eq!(Masks::new(&written), Masks::new(&drawn));
+        assert_eq!(written.cooling, drawn.cooling);
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.contains("name = \"SCREWS: CIRCLE #"), "{text}");
+        // An existing file is not replaced without --force.
+        let again = timplan(&[
+            "product", "from-dxf", &sample("f-dxf-baseplate.dxf"), "--cooling", "TIM",
+            "--gap", "0.4", "--bead-width", "2", "-o", out.to_str().unwrap(),
+        ]);
+        assert_eq!(again.status.code(), Some(2));
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+    }
+
+    #[test]
+    fn from_dxf_refuses_an_unknown_layer_and_writes_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("product.toml");
+        let run = timplan(&[
+            "product", "from-dxf", &sample("f-dxf-baseplate.dxf"), "--cooling", "PADZ",
+            "--gap", "0.4", "--bead-width", "2", "-o", out.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains("no layer matches \"PADZ\""), "{stderr}");
+        assert!(!out.exists());
+    }
+
+    #[test]
+    fn the_expert_path_is_read_from_its_layer_in_drawing_order() {
+        let run = timplan(&[
+            "import", &sample("f-dxf-baseplate.dxf"), "--layer", "PATH",
+            "--dots", "DOTS", "--dot-volume", "12.5", "--origin", "200", "100",
+        ]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let path = Path::from_json_str(&String::from_utf8_lossy(&run.stdout), "out").unwrap();
+        assert_eq!(path.strokes.len(), 2);
+        assert_eq!(path.strokes[0][0], [9.0, 12.0]);
+        assert_eq!(path.strokes[0].len(), 10);
+        assert_eq!(path.strokes[1][0], [41.0, 11.0]);
+        assert_eq!(path.dots.len(), 2);
+        assert_eq!(path.dots[0].at, [16.0, 15.0]);
+        assert_eq!(path.dots[0].volume_mm3, 12.5);
+        assert_eq!(path.amount_mm3, None, "the product's default amount");
+        // Nearest-next from the right pad's far corner runs that pad first,
+        // from its nearer end.
+        let run = timplan(&[
+            "import", &sample("f-dxf-baseplate.dxf"), "--layer", "PATH",
+            "--origin", "200", "100", "--order", "nearest", "--start", "62", "22",
+        ]);
+        let path = Path::from_json_str(&String::from_utf8_lossy(&run.stdout), "out").unwrap();
+        assert_eq!(path.strokes[0][0], [60.0, 21.0]);
+        assert_eq!(path.strokes[1][0], [27.0, 36.0]);
+    }
+
+    #[test]
+    fn a_dots_layer_needs_a_volume() {
+        let run = timplan(&["import", &sample("f-dxf-baseplate.dxf"), "--dots", "DOTS"]);
+        assert_eq!(run.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&run.stderr).contains("dots need a volume"));
+    }
+
+    #[test]
+    fn evaluate_gives_coverage_per_named_region() {
+        let expert = FsPath::new(env!("CARGO_MANIFEST_DIR"))
+            .join("samples/experts/f-dxf-baseplate/drawn.json");
+        let run = timplan(&[
+            "evaluate", &sample("f-dxf-baseplate.toml"), expert.to_str().unwrap(), "--json",
+        ]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+        let regions = json["regions"].as_array().unwrap();
+        assert_eq!(regions.len(), 2);
+        assert!(regions[0]["name"].as_str().unwrap().starts_with("TIM: LWPOLYLINE #"));
+        // The total is the area-weighted mean of the regions' coverage.
+        let (mut covered, mut area) = (0.0, 0.0);
+        for r in regions {
+            let (c, a) = (r["coverage"].as_f64().unwrap(), r["area_mm2"].as_f64().unwrap());
+            assert!((0.0..=1.0).contains(&c));
+            covered += c * a;
+            area += a;
+        }
+        let total = json["coverage"].as_f64().unwrap();
+        assert!((covered / area - total).abs() < 1e-12, "{} vs {total}", covered / area);
+        let text = timplan(&["evaluate", &sample("f-dxf-baseplate.toml"), expert.to_str().unwrap()]);
+        let text = String::from_utf8_lossy(&text.stdout);
+        assert!(text.contains("coverage per cooling region") && text.contains("TIM: LINE #"), "{text}");
+    }
+}

@@ -4,6 +4,7 @@ use super::{Outcome, inputs};
 use anyhow::Result;
 use std::path::PathBuf;
 use timplan::model::{Evaluation, Model, ModelOptions};
+use timplan::product::{RegionCoverage, RegionMasks};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -33,12 +34,48 @@ pub fn run(args: Args) -> Result<Outcome> {
     let model = Model::new(&product, options);
     let mut ws = model.workspace();
     let eval = model.evaluate(&path, &mut ws)?;
+    let regions = RegionMasks::new(&product).coverage(&ws.squeeze.checkpoints[0].m_comp);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&evaluation_json(&eval))?);
+        let mut json = evaluation_json(&eval);
+        json["regions"] = regions_json(&regions);
+        println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         print!("{}", evaluation_text(&product.name, &eval));
+        print!("{}", regions_text(&regions));
     }
     Ok(Outcome::Ok)
+}
+
+/// `regions: [{name, coverage, area_mm2, uncovered_cells}]` (`spec/cad.md`,
+/// "Reporting"): coverage per cooling region at the widest gap.
+pub fn regions_json(regions: &[RegionCoverage]) -> serde_json::Value {
+    regions
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "name": r.name,
+                "coverage": r.coverage,
+                "area_mm2": r.area_mm2,
+                "uncovered_cells": r.uncovered_cells.len(),
+            })
+        })
+        .collect()
+}
+
+/// The per-region lines under the metrics table.
+pub fn regions_text(regions: &[RegionCoverage]) -> String {
+    let mut out = String::from("  coverage per cooling region   (widest gap)
+");
+    for r in regions {
+        out += &format!(
+            "    {:<28} {:>7.2} %   {:.3} mm², {} cells dry\n",
+            r.name,
+            100.0 * r.coverage,
+            r.area_mm2,
+            r.uncovered_cells.len()
+        );
+    }
+    out
 }
 
 /// The `--json` object of the issue: metrics at top level, `terms` inside.

@@ -8,8 +8,14 @@ use timplan::machine::Profile;
 use timplan::path::Path;
 use timplan::product::Product;
 
+/// Reads a product; what its loading assumed or adjusted (`spec/cad.md`:
+/// units, clipped taboo zones, ignored drawing entities) goes to stderr.
 pub fn product(file: &FsPath) -> Result<Product> {
-    Ok(Product::load(file)?)
+    let (product, notes) = Product::load_with_notes(file)?;
+    for note in notes {
+        eprintln!("{}: note: {note}", file.display());
+    }
+    Ok(product)
 }
 
 pub fn path(file: &FsPath) -> Result<Path> {

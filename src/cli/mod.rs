@@ -11,6 +11,7 @@ mod import;
 mod inputs;
 mod optimize;
 mod picture;
+mod product;
 mod render;
 mod study;
 
@@ -47,6 +48,8 @@ enum Command {
     Study(study::Args),
     /// The shards' study folders as one study.
     StudyMerge(study::MergeArgs),
+    /// Product files from other sources (`product from-dxf`: a CAD drawing).
+    Product(product::Args),
 }
 
 /// What a subcommand returns: success, or "ran fine but the result says no".
@@ -68,6 +71,7 @@ pub fn main() -> ExitCode {
         Command::Compare(a) => compare::run(a),
         Command::Study(a) => study::run(a),
         Command::StudyMerge(a) => study::run_merge(a),
+        Command::Product(a) => product::run(a),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

@@ -11,11 +11,13 @@
 //! Every shape keeps its source (layer, entity type and handle, and the
 //! insert it came through), so that each error names where to look.
 
+mod expert;
 mod flatten;
 mod glob;
 mod rings;
 mod spline;
 
+pub use expert::{ExpertLayers, PATH_CHORD_TOL_MM, StrokeOrder, expert_path};
 pub use flatten::arc_pieces;
 pub use glob::layer_matches;
 pub use rings::{DrawnRegion, DrawnStroke, join_tolerance_mm, regions, strokes};
@@ -124,6 +126,46 @@ pub struct Shapes {
     pub shapes: Vec<Shape>,
     /// Entities on those layers that the spec ignores, by type.
     pub ignored: BTreeMap<String, usize>,
+}
+
+impl Shapes {
+    /// `[xmin, ymin, xmax, ymax]` of every shape (mm).
+    pub fn bounds(&self) -> [f64; 4] {
+        let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
+        let mut add = |p: Point| {
+            b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+        };
+        for shape in &self.shapes {
+            match &shape.geometry {
+                Geometry::Ring(pts) | Geometry::Open(pts) => pts.iter().for_each(|&p| add(p)),
+                Geometry::Circle { center, radius } => {
+                    add([center[0] - radius, center[1] - radius]);
+                    add([center[0] + radius, center[1] + radius]);
+                }
+                Geometry::Dot(p) => add(*p),
+            }
+        }
+        b
+    }
+
+    /// The larger side of `bounds` (mm): the drawing's extent for the join
+    /// tolerance.
+    pub fn extent_mm(&self) -> f64 {
+        let b = self.bounds();
+        (b[2] - b[0]).max(b[3] - b[1]).max(0.0)
+    }
+}
+
+/// A circle as a polygon with chord error at most `tol_mm`, vertices on it
+/// (at least 8).
+pub fn circle_polygon(center: Point, radius: f64, tol_mm: f64) -> Vec<Point> {
+    let n = arc_pieces(radius, 2.0 * std::f64::consts::PI, tol_mm).max(8);
+    (0..n)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            [center[0] + radius * a.cos(), center[1] + radius * a.sin()]
+        })
+        .collect()
 }
 
 /// A loaded drawing and its units.

@@ -13,7 +13,7 @@ use std::path::Path as FsPath;
 use super::geometry::{self, normalize_ring};
 use super::toml_read::{Table, fmt_num};
 use super::{Circle, Domain, ProductError, Region, RegionKind};
-use crate::drawing::{self, Drawing, DrawnRegion, Shapes, Units};
+use crate::drawing::{self, Drawing, DrawnRegion, Units};
 use crate::geom::Point;
 
 /// Default growth of the drawn extent into a domain (mm).
@@ -158,7 +158,7 @@ pub fn regions_of(
             let shapes = drawing
                 .shapes(&all, EXTENT_CHORD_TOL_MM)
                 .map_err(RegionError::Drawing)?;
-            let [x0, y0, x1, y1] = extent(&shapes);
+            let [x0, y0, x1, y1] = shapes.bounds();
             let origin = map.origin.map_or([x0 - map.margin_mm, y0 - map.margin_mm], |o| {
                 [o[0] * scale, o[1] * scale]
             });
@@ -208,25 +208,6 @@ fn renumber(mut d: DrawnRegions, first_index: [usize; 2]) -> Result<DrawnRegions
     Ok(d)
 }
 
-fn extent(shapes: &Shapes) -> [f64; 4] {
-    use crate::drawing::Geometry;
-    let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
-    let mut add = |p: Point| {
-        b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
-    };
-    for shape in &shapes.shapes {
-        match &shape.geometry {
-            Geometry::Ring(pts) | Geometry::Open(pts) => pts.iter().for_each(|&p| add(p)),
-            Geometry::Circle { center, radius } => {
-                add([center[0] - radius, center[1] - radius]);
-                add([center[0] + radius, center[1] + radius]);
-            }
-            Geometry::Dot(p) => add(*p),
-        }
-    }
-    b
-}
-
 fn regions_in(
     drawing: &Drawing,
     map: &DrawingMap,
@@ -262,16 +243,13 @@ fn regions_in(
                 drawing::ignored_text(&shapes.ignored)
             ));
         }
-        let extent_mm = {
-            let b = extent(&shapes);
-            (b[2] - b[0]).max(b[3] - b[1])
-        };
+        let extent_mm = shapes.extent_mm();
         // Spec: a taboo CIRCLE is model.md's 64-gon, so that a drawn screw
         // hole and a typed one are one region; other circles keep the
         // chord-error rule.
         let circle_ring = |center: Point, radius: f64| match kind {
             RegionKind::Taboo => Circle { center, radius }.polygon(),
-            RegionKind::Cooling => circle_polygon(center, radius, tol),
+            RegionKind::Cooling => drawing::circle_polygon(center, radius, tol),
         };
         let drawn = drawing::regions(
             drawing,
@@ -291,17 +269,6 @@ fn regions_in(
         taboo,
         notes,
     })
-}
-
-/// A circle as a polygon with chord error at most `tol` (vertices on it).
-pub fn circle_polygon(center: Point, radius: f64, tol: f64) -> Vec<Point> {
-    let n = drawing::arc_pieces(radius, 2.0 * std::f64::consts::PI, tol).max(8);
-    (0..n)
-        .map(|k| {
-            let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
-            [center[0] + radius * a.cos(), center[1] + radius * a.sin()]
-        })
-        .collect()
 }
 
 fn to_region(

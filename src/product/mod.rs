@@ -6,15 +6,19 @@ pub mod drawing;
 mod geometry;
 mod parse;
 pub mod raster;
+mod region_cover;
 mod regions;
 mod split;
 #[cfg(test)]
 mod tests;
 mod toml_read;
+mod toml_write;
 
 pub use geometry::CIRCLE_VERTICES;
 pub use parse::{MAX_GRID_CELLS, ProductError};
 pub use raster::{Grid, Masks};
+pub use region_cover::{RegionCoverage, RegionMasks};
+pub use toml_write::product_toml;
 pub use split::STITCH_TOL_MM;
 
 use crate::geom::Point;
