@@ -92,8 +92,15 @@ fn every_version_and_unit_of_the_plate_is_the_typed_product() {
     ] {
         let (product, notes) = plate(file, origin);
         assert_eq!(product.cooling.len(), 2, "{file}: two pads");
-        assert_eq!(product.cooling.iter().map(|r| r.holes.len()).sum::<usize>(), 1);
-        assert_eq!(product.taboo.len(), 5, "{file}: four screws and the keep-out");
+        assert_eq!(
+            product.cooling.iter().map(|r| r.holes.len()).sum::<usize>(),
+            1
+        );
+        assert_eq!(
+            product.taboo.len(),
+            5,
+            "{file}: four screws and the keep-out"
+        );
         assert_eq!(
             product.taboo.iter().filter(|r| r.circle.is_some()).count(),
             4,
@@ -102,7 +109,10 @@ fn every_version_and_unit_of_the_plate_is_the_typed_product() {
         assert_same_product(&product, &typed, file);
         let text = notes.join("\n");
         assert!(text.contains("clipped to it"), "{file}: {text}");
-        assert!(text.contains("TEXT ×1"), "{file}: ignored text counted: {text}");
+        assert!(
+            text.contains("TEXT ×1"),
+            "{file}: ignored text counted: {text}"
+        );
         assert_eq!(
             text.contains("assumed mm"),
             file.contains("r12"),
@@ -121,7 +131,11 @@ fn drawn_regions_are_named_by_layer_and_handle() {
             .any(|n| n.starts_with("SCREWS: CIRCLE #") && n.contains("in block SCREW (INSERT #")),
         "{names:?}"
     );
-    assert!(names.iter().any(|n| n.starts_with("KEEPOUT-USB: LWPOLYLINE #")));
+    assert!(
+        names
+            .iter()
+            .any(|n| n.starts_with("KEEPOUT-USB: LWPOLYLINE #"))
+    );
 }
 
 #[test]
@@ -133,9 +147,15 @@ fn without_a_domain_the_drawn_extent_grows_by_the_margin() {
     .unwrap();
     // Screws from (1.5, 1.5) to (58.5, 38.5) in the plate's frame.
     let d = product.domain;
-    assert!((d.width - 61.0).abs() < 1e-9 && (d.height - 41.0).abs() < 1e-9, "{d:?}");
+    assert!(
+        (d.width - 61.0).abs() < 1e-9 && (d.height - 41.0).abs() < 1e-9,
+        "{d:?}"
+    );
     assert!((d.cell - 61.0 / 50.0).abs() < 1e-12);
-    assert!(notes.iter().any(|n| n.contains("grown by 2 mm")), "{notes:?}");
+    assert!(
+        notes.iter().any(|n| n.contains("grown by 2 mm")),
+        "{notes:?}"
+    );
     let c = product.taboo[0].circle.unwrap().center;
     assert!(c[0] >= 4.0 - 1.5 + 2.0 - 1e-9, "{c:?}");
 }
@@ -181,12 +201,21 @@ fn curves_meet_the_chord_error_rule() {
         // the tolerance from the polygon; and not too finely cut either.
         for &v in ours {
             let d = to_ring(v, &dense);
-            assert!(d <= ref_err + 1e-9, "{name}: vertex {v:?} is {d} mm off the curve");
+            assert!(
+                d <= ref_err + 1e-9,
+                "{name}: vertex {v:?} is {d} mm off the curve"
+            );
         }
         let worst = dense.iter().map(|&p| to_ring(p, ours)).fold(0.0, f64::max);
         assert!(worst <= tol + ref_err, "{name}: chord error {worst} mm");
-        assert!(worst > tol / 8.0, "{name}: cut far finer than needed ({worst} mm)");
-        assert!(region.circle.is_none(), "a cooling circle follows the chord rule");
+        assert!(
+            worst > tol / 8.0,
+            "{name}: cut far finer than needed ({worst} mm)"
+        );
+        assert!(
+            region.circle.is_none(),
+            "a cooling circle follows the chord rule"
+        );
     }
 }
 
@@ -202,7 +231,10 @@ fn an_open_chain_names_its_loose_ends() {
     let e = error_of("err-open-chain.dxf", "cooling = [\"TIM\"]");
     assert!(e.contains("err-open-chain.dxf: layer TIM, LINE #"), "{e}");
     assert!(e.contains("does not close into a ring"), "{e}");
-    assert!(e.contains("(0.000000, 10.500000)") && e.contains("(0.000000, 10.000000)"), "{e}");
+    assert!(
+        e.contains("(0.000000, 10.500000)") && e.contains("(0.000000, 10.000000)"),
+        "{e}"
+    );
     assert!(e.contains("0.500000 mm apart"), "{e}");
 }
 
@@ -211,7 +243,10 @@ fn an_unknown_layer_lists_the_layers_there_are() {
     let e = error_of("plate-r2018.dxf", "cooling = [\"TIMM\"]");
     assert!(e.contains("no layer matches \"TIMM\""), "{e}");
     assert!(e.contains("KEEPOUT-USB") && e.contains("TIM"), "{e}");
-    assert!(e.starts_with(&data("product.toml").display().to_string()), "{e}");
+    assert!(
+        e.starts_with(&data("product.toml").display().to_string()),
+        "{e}"
+    );
 }
 
 #[test]
@@ -228,7 +263,10 @@ fn an_empty_layer_says_what_it_holds() {
 fn cooling_regions_from_two_layers_must_not_overlap() {
     let e = error_of("err-overlap.dxf", "cooling = [\"TIM\", \"PADS\"]");
     assert!(e.contains("overlaps"), "{e}");
-    assert!(e.contains("\"PADS: LWPOLYLINE #") && e.contains("\"TIM: LWPOLYLINE #"), "{e}");
+    assert!(
+        e.contains("\"PADS: LWPOLYLINE #") && e.contains("\"TIM: LWPOLYLINE #"),
+        "{e}"
+    );
     assert!(e.contains("12.000000 mm²"), "{e}");
 }
 
@@ -241,10 +279,15 @@ fn a_self_intersecting_polyline_is_refused_where_it_crosses() {
 
 #[test]
 fn a_drawing_without_units_is_read_as_mm_and_says_so() {
-    let (product, notes) = drawn("err-no-units.dxf", &format!("cooling = [\"TIM\"]\n{PLATE_DOMAIN}"))
-        .unwrap();
+    let (product, notes) = drawn(
+        "err-no-units.dxf",
+        &format!("cooling = [\"TIM\"]\n{PLATE_DOMAIN}"),
+    )
+    .unwrap();
     assert!(
-        notes.iter().any(|n| n.contains("gives no units") && n.contains("assumed mm")),
+        notes
+            .iter()
+            .any(|n| n.contains("gives no units") && n.contains("assumed mm")),
         "{notes:?}"
     );
     assert!((product.cooling[0].area_mm2() - 100.0).abs() < 1e-9);
@@ -261,11 +304,20 @@ fn a_drawing_without_units_is_read_as_mm_and_says_so() {
 #[test]
 fn unreadable_drawings_and_bad_tables_are_clear_errors() {
     let e = error_of("err-not-dxf.dxf", "cooling = [\"TIM\"]");
-    assert!(e.contains("err-not-dxf.dxf: cannot read the drawing"), "{e}");
+    assert!(
+        e.contains("err-not-dxf.dxf: cannot read the drawing"),
+        "{e}"
+    );
     let e = error_of("missing.dxf", "cooling = [\"TIM\"]");
     assert!(e.contains("missing.dxf: cannot read the drawing"), "{e}");
-    let e = error_of("plate-r2018.dxf", "cooling = [\"TIM\"]\nunits = \"furlong\"");
-    assert!(e.contains("is not a unit; accepted: mm, cm, m, um, inch"), "{e}");
+    let e = error_of(
+        "plate-r2018.dxf",
+        "cooling = [\"TIM\"]\nunits = \"furlong\"",
+    );
+    assert!(
+        e.contains("is not a unit; accepted: mm, cm, m, um, inch"),
+        "{e}"
+    );
     let e = error_of("plate-r2018.dxf", "colling = [\"TIM\"]");
     assert!(e.contains("unknown key `colling` in drawing"), "{e}");
     let e = error_of("plate-r2018.dxf", "");
@@ -274,7 +326,10 @@ fn unreadable_drawings_and_bad_tables_are_clear_errors() {
 
 #[test]
 fn a_cooling_region_sticking_out_of_the_domain_is_still_an_error() {
-    let e = error_of("plate-r2018.dxf", "cooling = [\"KEEPOUT*\"]\norigin = [100.0, 50.0]");
+    let e = error_of(
+        "plate-r2018.dxf",
+        "cooling = [\"KEEPOUT*\"]\norigin = [100.0, 50.0]",
+    );
     assert!(e.contains("lies partly outside the domain"), "{e}");
     assert!(e.contains("KEEPOUT-USB: LWPOLYLINE #"), "{e}");
 }
@@ -335,7 +390,10 @@ mod written_back {
     }
 
     fn fmt_ring(ring: &[[f64; 2]]) -> String {
-        let pts: Vec<String> = ring.iter().map(|p| format!("[{:?}, {:?}]", p[0], p[1])).collect();
+        let pts: Vec<String> = ring
+            .iter()
+            .map(|p| format!("[{:?}, {:?}]", p[0], p[1]))
+            .collect();
         format!("[{}]", pts.join(", "))
     }
 
@@ -385,8 +443,9 @@ mod written_back {
                         any_pad = true;
                         let outer = star(c, radii, *turn);
                         let square = vec![
-                            [c[0] - 1.0, c[1] - 1.0], [c[0] + 1.0, c[1] - 1.0],
-                            [c[0] + 1.0, c[1] + 1.0], [c[0] - 1.0, c[1] + 1.0],
+                            // Inside any star: its edges stay ≥ 2.5·cos 60° from c.
+                            [c[0] - 0.5, c[1] - 0.5], [c[0] + 0.5, c[1] - 0.5],
+                            [c[0] + 0.5, c[1] + 0.5], [c[0] - 0.5, c[1] + 0.5],
                         ];
                         typed += &format!("[[cooling]]\nouter = {}\n", fmt_ring(&outer));
                         if *hole {
@@ -430,11 +489,13 @@ mod written_back {
                 dxf.save_file(&file).unwrap();
             }
             let typed = Product::from_toml_str(&typed, "typed.toml").unwrap();
+            let any_screw = slots.iter().any(|s| matches!(s, Slot::Screw { .. }));
             let drawn_text = format!(
                 "name = \"p\"\n[drawing]\nfile = \"random.dxf\"\ncooling = [\"TIM\"]\n\
-                 taboo = [\"SCREWS\"]\norigin = [{:?}, {:?}]\n\
+                 taboo = [{}]\norigin = [{:?}, {:?}]\n\
                  [domain]\nwidth = 30.0\nheight = 20.0\ncell = {cell:?}\n\
                  [process]\ngap = 0.4\nbead_width = 2.0\n",
+                if any_screw { "\"SCREWS\"" } else { "" },
                 origin.0, origin.1
             );
             let product_file = dir.path().join("product.toml");
@@ -474,10 +535,28 @@ mod cli {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("product.toml");
         let run = timplan(&[
-            "product", "from-dxf", &sample("f-dxf-baseplate.dxf"),
-            "--cooling", "TIM", "--taboo", "SCREWS", "KEEPOUT*",
-            "--origin", "200", "100", "--domain", "70", "50", "--cell", "1",
-            "--gap", "0.4", "--bead-width", "2", "-o", out.to_str().unwrap(),
+            "product",
+            "from-dxf",
+            &sample("f-dxf-baseplate.dxf"),
+            "--cooling",
+            "TIM",
+            "--taboo",
+            "SCREWS",
+            "KEEPOUT*",
+            "--origin",
+            "200",
+            "100",
+            "--domain",
+            "70",
+            "50",
+            "--cell",
+            "1",
+            "--gap",
+            "0.4",
+            "--bead-width",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
         ]);
         let stderr = String::from_utf8_lossy(&run.stderr);
         assert!(run.status.success(), "{stderr}");
@@ -491,8 +570,17 @@ mod cli {
         assert!(text.contains("name = \"SCREWS: CIRCLE #"), "{text}");
         // An existing file is not replaced without --force.
         let again = timplan(&[
-            "product", "from-dxf", &sample("f-dxf-baseplate.dxf"), "--cooling", "TIM",
-            "--gap", "0.4", "--bead-width", "2", "-o", out.to_str().unwrap(),
+            "product",
+            "from-dxf",
+            &sample("f-dxf-baseplate.dxf"),
+            "--cooling",
+            "TIM",
+            "--gap",
+            "0.4",
+            "--bead-width",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
         ]);
         assert_eq!(again.status.code(), Some(2));
         assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
@@ -503,8 +591,17 @@ mod cli {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("product.toml");
         let run = timplan(&[
-            "product", "from-dxf", &sample("f-dxf-baseplate.dxf"), "--cooling", "PADZ",
-            "--gap", "0.4", "--bead-width", "2", "-o", out.to_str().unwrap(),
+            "product",
+            "from-dxf",
+            &sample("f-dxf-baseplate.dxf"),
+            "--cooling",
+            "PADZ",
+            "--gap",
+            "0.4",
+            "--bead-width",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
         ]);
         let stderr = String::from_utf8_lossy(&run.stderr);
         assert_eq!(run.status.code(), Some(2), "{stderr}");
@@ -515,10 +612,23 @@ mod cli {
     #[test]
     fn the_expert_path_is_read_from_its_layer_in_drawing_order() {
         let run = timplan(&[
-            "import", &sample("f-dxf-baseplate.dxf"), "--layer", "PATH",
-            "--dots", "DOTS", "--dot-volume", "12.5", "--origin", "200", "100",
+            "import",
+            &sample("f-dxf-baseplate.dxf"),
+            "--layer",
+            "PATH",
+            "--dots",
+            "DOTS",
+            "--dot-volume",
+            "12.5",
+            "--origin",
+            "200",
+            "100",
         ]);
-        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
         let path = Path::from_json_str(&String::from_utf8_lossy(&run.stdout), "out").unwrap();
         assert_eq!(path.strokes.len(), 2);
         assert_eq!(path.strokes[0][0], [9.0, 12.0]);
@@ -531,8 +641,18 @@ mod cli {
         // Nearest-next from the right pad's far corner runs that pad first,
         // from its nearer end.
         let run = timplan(&[
-            "import", &sample("f-dxf-baseplate.dxf"), "--layer", "PATH",
-            "--origin", "200", "100", "--order", "nearest", "--start", "62", "22",
+            "import",
+            &sample("f-dxf-baseplate.dxf"),
+            "--layer",
+            "PATH",
+            "--origin",
+            "200",
+            "100",
+            "--order",
+            "nearest",
+            "--start",
+            "62",
+            "22",
         ]);
         let path = Path::from_json_str(&String::from_utf8_lossy(&run.stdout), "out").unwrap();
         assert_eq!(path.strokes[0][0], [60.0, 21.0]);
@@ -551,25 +671,51 @@ mod cli {
         let expert = FsPath::new(env!("CARGO_MANIFEST_DIR"))
             .join("samples/experts/f-dxf-baseplate/drawn.json");
         let run = timplan(&[
-            "evaluate", &sample("f-dxf-baseplate.toml"), expert.to_str().unwrap(), "--json",
+            "evaluate",
+            &sample("f-dxf-baseplate.toml"),
+            expert.to_str().unwrap(),
+            "--json",
         ]);
-        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
         let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
         let regions = json["regions"].as_array().unwrap();
         assert_eq!(regions.len(), 2);
-        assert!(regions[0]["name"].as_str().unwrap().starts_with("TIM: LWPOLYLINE #"));
+        assert!(
+            regions[0]["name"]
+                .as_str()
+                .unwrap()
+                .starts_with("TIM: LWPOLYLINE #")
+        );
         // The total is the area-weighted mean of the regions' coverage.
         let (mut covered, mut area) = (0.0, 0.0);
         for r in regions {
-            let (c, a) = (r["coverage"].as_f64().unwrap(), r["area_mm2"].as_f64().unwrap());
+            let (c, a) = (
+                r["coverage"].as_f64().unwrap(),
+                r["area_mm2"].as_f64().unwrap(),
+            );
             assert!((0.0..=1.0).contains(&c));
             covered += c * a;
             area += a;
         }
         let total = json["coverage"].as_f64().unwrap();
-        assert!((covered / area - total).abs() < 1e-12, "{} vs {total}", covered / area);
-        let text = timplan(&["evaluate", &sample("f-dxf-baseplate.toml"), expert.to_str().unwrap()]);
+        assert!(
+            (covered / area - total).abs() < 1e-12,
+            "{} vs {total}",
+            covered / area
+        );
+        let text = timplan(&[
+            "evaluate",
+            &sample("f-dxf-baseplate.toml"),
+            expert.to_str().unwrap(),
+        ]);
         let text = String::from_utf8_lossy(&text.stdout);
-        assert!(text.contains("coverage per cooling region") && text.contains("TIM: LINE #"), "{text}");
+        assert!(
+            text.contains("coverage per cooling region") && text.contains("TIM: LINE #"),
+            "{text}"
+        );
     }
 }

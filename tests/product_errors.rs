@@ -60,7 +60,7 @@ fn unknown_top_level_key_is_named_with_the_accepted_keys() {
         &[
             ":12:3:",
             "unknown key `colling` at the top level",
-            "accepted keys: name, domain, process, cooling, taboo, objective, split",
+            "accepted keys: name, drawing, domain, process, cooling, taboo, objective, split",
         ],
     );
 }
@@ -72,7 +72,7 @@ fn unknown_region_key_names_the_region() {
         &[
             ":13:1:",
             "unknown key `outr` in taboo[0]",
-            "accepted keys: outer, holes, circle",
+            "accepted keys: name, outer, holes, circle",
         ],
     );
 }
@@ -254,7 +254,37 @@ fn region_past_the_domain_edge_is_refused_with_the_area_outside() {
 fn circle_past_the_domain_corner_is_refused() {
     assert_says(
         &refusal("circle-outside-domain"),
-        &[":12:1:", "taboo[0] (circle) lies partly outside the domain"],
+        &[
+            ":13:1:",
+            "cooling[1] (circle) lies partly outside the domain",
+        ],
+    );
+}
+
+#[test]
+fn taboo_circle_past_the_domain_corner_is_clipped_and_said() {
+    // spec/cad.md: a screw's clear zone at the part's edge is clipped, not
+    // refused; a quarter of it stays, and the note says how much went.
+    let text = "name = \"p\"\n[domain]\nwidth = 40.0\nheight = 30.0\ncell = 0.8\n\
+                [process]\ngap = 0.5\nbead_width = 2.0\n\
+                [[cooling]]\nouter = [[5.0, 5.0], [35.0, 5.0], [35.0, 25.0], [5.0, 25.0]]\n\
+                [[taboo]]\nname = \"M3 corner\"\ncircle = { center = [0.0, 0.0], radius = 1.5 }\n";
+    let (product, notes) = Product::from_toml_str_with_notes(text, "p.toml").unwrap();
+    let zone = &product.taboo[0];
+    let full = 32.0 * 1.5f64.powi(2) * (2.0 * std::f64::consts::PI / 64.0).sin();
+    assert!(
+        (zone.area_mm2() - full / 4.0).abs() < 1e-9,
+        "{} vs {}",
+        zone.area_mm2(),
+        full / 4.0
+    );
+    assert!(zone.circle.is_none(), "a clipped circle is a polygon");
+    assert_eq!(zone.name.as_deref(), Some("M3 corner"));
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(
+        notes[0].contains("taboo[0] \"M3 corner\" (circle) sticks out of the domain")
+            && notes[0].contains("clipped to it"),
+        "{notes:?}"
     );
 }
 

@@ -64,8 +64,10 @@ pub fn regions_json(regions: &[RegionCoverage]) -> serde_json::Value {
 
 /// The per-region lines under the metrics table.
 pub fn regions_text(regions: &[RegionCoverage]) -> String {
-    let mut out = String::from("  coverage per cooling region   (widest gap)
-");
+    let mut out = String::from(
+        "  coverage per cooling region   (widest gap)
+",
+    );
     for r in regions {
         out += &format!(
             "    {:<28} {:>7.2} %   {:.3} mm², {} cells dry\n",

@@ -53,7 +53,8 @@ pub struct Args {
 }
 
 fn is_drawing(file: &std::path::Path) -> bool {
-    file.extension().is_some_and(|e| e.eq_ignore_ascii_case("dxf"))
+    file.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("dxf"))
 }
 
 /// The expert path of a drawing's layers.

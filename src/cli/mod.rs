@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod bench;
+mod bench_product;
 mod compare;
 mod evaluate;
 mod export;
@@ -48,6 +49,8 @@ enum Command {
     Study(study::Args),
     /// The shards' study folders as one study.
     StudyMerge(study::MergeArgs),
+    /// Seconds to load a product and build its masks (a 100 000-vertex outline by default).
+    BenchProduct(bench_product::Args),
     /// Product files from other sources (`product from-dxf`: a CAD drawing).
     Product(product::Args),
 }
@@ -72,6 +75,7 @@ pub fn main() -> ExitCode {
         Command::Study(a) => study::run(a),
         Command::StudyMerge(a) => study::run_merge(a),
         Command::Product(a) => product::run(a),
+        Command::BenchProduct(a) => bench_product::run(a),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,

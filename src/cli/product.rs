@@ -138,7 +138,11 @@ fn from_dxf(args: FromDxfArgs) -> Result<Outcome> {
         args.drawing.display(),
         drawing.units.name(),
         args.cooling.join(", "),
-        if args.taboo.is_empty() { "none".into() } else { args.taboo.join(", ") }
+        if args.taboo.is_empty() {
+            "none".into()
+        } else {
+            args.taboo.join(", ")
+        }
     )];
     header.extend(drawn.notes.iter().map(|n| format!("note: {n}")));
     let text = product_toml(&product, &header);

@@ -187,8 +187,11 @@ fn read_entity(
         }
         EntityType::LwPolyline(poly) => {
             let t = ocs(&poly.extrusion_direction)?;
-            let vertices: Vec<(Point, f64)> =
-                poly.vertices.iter().map(|v| ([v.x, v.y], v.bulge)).collect();
+            let vertices: Vec<(Point, f64)> = poly
+                .vertices
+                .iter()
+                .map(|v| ([v.x, v.y], v.bulge))
+                .collect();
             polyline_geometry(&vertices, poly.flags & 1 != 0, &t, tol)
         }
         EntityType::Polyline(poly) => {

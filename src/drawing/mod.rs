@@ -133,7 +133,12 @@ impl Shapes {
     pub fn bounds(&self) -> [f64; 4] {
         let mut b = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
         let mut add = |p: Point| {
-            b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+            b = [
+                b[0].min(p[0]),
+                b[1].min(p[1]),
+                b[2].max(p[0]),
+                b[3].max(p[1]),
+            ];
         };
         for shape in &self.shapes {
             match &shape.geometry {
@@ -304,4 +309,3 @@ pub fn ignored_text(ignored: &BTreeMap<String, usize>) -> String {
 fn fmt_point(p: Point) -> String {
     format!("({:.6}, {:.6})", p[0], p[1])
 }
-

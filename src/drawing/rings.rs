@@ -262,7 +262,10 @@ fn nest(rings: Vec<Ring>) -> Vec<DrawnRegion> {
     let inside = |i: usize, j: usize| {
         let (a, b) = (bounds[i], bounds[j]);
         i != j
-            && rings[i].source.layer.eq_ignore_ascii_case(&rings[j].source.layer)
+            && rings[i]
+                .source
+                .layer
+                .eq_ignore_ascii_case(&rings[j].source.layer)
             && a[0] >= b[0]
             && a[1] >= b[1]
             && a[2] <= b[2]
@@ -307,10 +310,16 @@ fn nest(rings: Vec<Ring>) -> Vec<DrawnRegion> {
 }
 
 fn bbox(points: &[Point]) -> [f64; 4] {
-    points.iter().fold(
-        [f64::MAX, f64::MAX, f64::MIN, f64::MIN],
-        |b, p| [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])],
-    )
+    points
+        .iter()
+        .fold([f64::MAX, f64::MAX, f64::MIN, f64::MIN], |b, p| {
+            [
+                b[0].min(p[0]),
+                b[1].min(p[1]),
+                b[2].max(p[0]),
+                b[3].max(p[1]),
+            ]
+        })
 }
 
 /// True when `inner` lies inside `outer`: decided by the first vertex of

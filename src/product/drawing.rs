@@ -159,9 +159,11 @@ pub fn regions_of(
                 .shapes(&all, EXTENT_CHORD_TOL_MM)
                 .map_err(RegionError::Drawing)?;
             let [x0, y0, x1, y1] = shapes.bounds();
-            let origin = map.origin.map_or([x0 - map.margin_mm, y0 - map.margin_mm], |o| {
-                [o[0] * scale, o[1] * scale]
-            });
+            let origin = map
+                .origin
+                .map_or([x0 - map.margin_mm, y0 - map.margin_mm], |o| {
+                    [o[0] * scale, o[1] * scale]
+                });
             let width = x1 + map.margin_mm - origin[0];
             let height = y1 + map.margin_mm - origin[1];
             if !(width > 0.0 && height > 0.0) {
@@ -195,12 +197,17 @@ pub fn regions_of(
                 .and_then(|d| renumber(d, first_index));
         }
     };
-    let origin = map.origin.map_or([0.0, 0.0], |o| [o[0] * scale, o[1] * scale]);
+    let origin = map
+        .origin
+        .map_or([0.0, 0.0], |o| [o[0] * scale, o[1] * scale]);
     regions_in(drawing, map, domain, origin).and_then(|d| renumber(d, first_index))
 }
 
 fn renumber(mut d: DrawnRegions, first_index: [usize; 2]) -> Result<DrawnRegions, RegionError> {
-    for (regions, first) in [(&mut d.cooling, first_index[0]), (&mut d.taboo, first_index[1])] {
+    for (regions, first) in [
+        (&mut d.cooling, first_index[0]),
+        (&mut d.taboo, first_index[1]),
+    ] {
         for (i, r) in regions.iter_mut().enumerate() {
             r.index = first + i;
         }

@@ -7,10 +7,14 @@
 
 use std::f64::consts::PI;
 
-use geo::algorithm::validation::{InvalidPolygon, RingRole};
-use geo::{Area, BooleanOps, Coord, Intersects, Line, LineString, Polygon, Rect, Validation};
+use geo::coordinate_position::CoordPos;
+use geo::dimensions::Dimensions;
+use geo::relate::IntersectionMatrix;
+use geo::{
+    Area, BooleanOps, Coord, Intersects, Line, LineString, Polygon, PreparedGeometry, Rect, Relate,
+};
 
-use super::raster::ring_area_in_box;
+use super::raster::{ring_area_in_box, ring_in_box};
 use super::{Circle, Region};
 use crate::geom::{Point, dist, polyline_length, ring_signed_area};
 
@@ -145,6 +149,14 @@ fn dedup_ring(mut ring: Vec<Point>) -> Vec<Point> {
 /// Validates one ring as written and returns it counter-clockwise.
 /// `role` names it in messages ("the outer ring", "hole 0").
 pub(super) fn normalize_ring(points: Vec<Point>, role: &str) -> Result<Vec<Point>, String> {
+    if let Some(p) = points
+        .iter()
+        .find(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        return Err(format!(
+            "{role} has a vertex that is not a finite number: {p:?}"
+        ));
+    }
     let mut ring = dedup_ring(points);
     let mut distinct = ring.clone();
     distinct.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
@@ -208,6 +220,12 @@ fn repeated_vertex(ring: &[Point]) -> Point {
 
 /// No two edges meet except neighbours at their shared vertex, and no
 /// vertex folds an edge back over its neighbour (a spike).
+///
+/// Edges are swept in order of their left end, each tested only against
+/// the edges whose x range it overlaps, so that an outline of 100 000
+/// vertices is checked in a blink rather than in 5·10⁹ pair tests
+/// (`spec/cad.md`); of all pairs that meet, the first in edge order is
+/// reported, as a test of every pair would.
 fn check_simple(ring: &[Point], role: &str) -> Result<(), String> {
     let n = ring.len();
     let edge = |i: usize| (ring[i], ring[(i + 1) % n]);
@@ -225,58 +243,105 @@ fn check_simple(ring: &[Point], role: &str) -> Result<(), String> {
                 fmt_point(b)
             ));
         }
-        for j in i + 2..n {
-            if i == 0 && j == n - 1 {
-                continue; // neighbours through the closing edge
+    }
+    let span = |i: usize| {
+        let (a, b) = edge(i);
+        [
+            a[0].min(b[0]),
+            a[1].min(b[1]),
+            a[0].max(b[0]),
+            a[1].max(b[1]),
+        ]
+    };
+    let spans: Vec<[f64; 4]> = (0..n).map(span).collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| spans[i][0].total_cmp(&spans[j][0]).then(i.cmp(&j)));
+    let neighbours = |i: usize, j: usize| {
+        let (lo, hi) = (i.min(j), i.max(j));
+        hi == lo + 1 || (lo == 0 && hi == n - 1)
+    };
+    let mut active: Vec<usize> = Vec::new();
+    let mut first: Option<(usize, usize)> = None;
+    for &j in &order {
+        let sj = spans[j];
+        active.retain(|&i| spans[i][2] >= sj[0]);
+        for &i in &active {
+            let si = spans[i];
+            if i == j || neighbours(i, j) || si[1] > sj[3] || sj[1] > si[3] {
+                continue;
             }
             if line(i).intersects(&line(j)) {
-                let (c, d) = edge(j);
-                return Err(format!(
-                    "{role} intersects itself: edge {}→{} meets edge {}→{}",
-                    fmt_point(a),
-                    fmt_point(b),
-                    fmt_point(c),
-                    fmt_point(d)
-                ));
+                let pair = (i.min(j), i.max(j));
+                first = Some(first.map_or(pair, |f| f.min(pair)));
             }
         }
+        active.push(j);
+    }
+    if let Some((i, j)) = first {
+        let (a, b) = edge(i);
+        let (c, d) = edge(j);
+        return Err(format!(
+            "{role} intersects itself: edge {}→{} meets edge {}→{}",
+            fmt_point(a),
+            fmt_point(b),
+            fmt_point(c),
+            fmt_point(d)
+        ));
     }
     Ok(())
 }
 
 /// The rules between a region's outer ring and its holes (spec §1: a hole
 /// outside its ring, or crossing it, is refused).
+///
+/// These are the ring-to-ring rules of `geo`'s polygon validation, through
+/// its prepared (R-tree) `relate`; its per-ring self-intersection test
+/// compares every pair of edges, and each ring has passed our own sweep
+/// (`check_simple`) already.
 pub(super) fn check_holes(outer: &[Point], holes: &[Vec<Point>]) -> Result<(), String> {
     if holes.is_empty() {
         return Ok(());
     }
-    let polygon = Polygon::new(
-        to_line_string(outer),
-        holes.iter().map(|h| to_line_string(h)).collect(),
-    );
-    let Err(problem) = polygon.check_validation() else {
-        return Ok(());
+    let hole = |i: usize| format!("hole {i}");
+    let on_a_line = |m: &IntersectionMatrix| {
+        m.get(CoordPos::OnBoundary, CoordPos::OnBoundary) == Dimensions::OneDimensional
     };
-    let hole = |role: &RingRole| match role {
-        RingRole::Interior(i) => format!("hole {i}"),
-        RingRole::Exterior => "the outer ring".to_string(),
-    };
-    Err(match problem {
-        InvalidPolygon::InteriorRingNotContainedInExteriorRing(h) => format!(
-            "{} is not inside the outer ring (it lies outside it or crosses it)",
-            hole(&h)
-        ),
-        InvalidPolygon::IntersectingRingsOnALine(a, b) => format!(
-            "{} and {} share a stretch of boundary; a hole must lie inside the outer ring \
-             (draw a notch in the outer ring instead) and holes must not touch along a line",
-            hole(&a),
-            hole(&b)
-        ),
-        InvalidPolygon::IntersectingRingsOnAnArea(a, b) => {
-            format!("{} and {} overlap", hole(&a), hole(&b))
+    let exterior = Polygon::new(to_line_string(outer), vec![]);
+    let exterior = PreparedGeometry::from(&exterior);
+    let rings: Vec<Polygon<f64>> = holes
+        .iter()
+        .map(|h| Polygon::new(to_line_string(h), vec![]))
+        .collect();
+    for (i, ring) in rings.iter().enumerate() {
+        let prepared = PreparedGeometry::from(ring);
+        let m = exterior.relate(&prepared);
+        if !m.is_contains() {
+            return Err(format!(
+                "{} is not inside the outer ring (it lies outside it or crosses it)",
+                hole(i)
+            ));
         }
-        other => other.to_string(),
-    })
+        if on_a_line(&m) {
+            return Err(shared_stretch("the outer ring", &hole(i)));
+        }
+        for (j, other) in rings.iter().enumerate().skip(i + 1) {
+            let m = prepared.relate(other);
+            if m.get(CoordPos::Inside, CoordPos::Inside) == Dimensions::TwoDimensional {
+                return Err(format!("{} and {} overlap", hole(i), hole(j)));
+            }
+            if on_a_line(&m) {
+                return Err(shared_stretch(&hole(i), &hole(j)));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn shared_stretch(a: &str, b: &str) -> String {
+    format!(
+        "{a} and {b} share a stretch of boundary; a hole must lie inside the outer ring \
+         (draw a notch in the outer ring instead) and holes must not touch along a line"
+    )
 }
 
 fn bounds_overlap(a: [f64; 4], b: [f64; 4]) -> bool {
@@ -341,4 +406,33 @@ pub(super) fn area_outside(region: &Region, rect: [f64; 4]) -> f64 {
         .map(|ring| ring_area_in_box(ring, rect))
         .sum();
     (region.area_mm2() - inside).max(0.0)
+}
+
+/// A convex region without holes (a screw's circle, a rectangular
+/// keep-out) clipped to a box by exact half-plane clipping, so that its
+/// masks stay those of exact clipping; `None` for other regions (`geo`'s
+/// booleans, which round to a fixed-point grid, cut those) or when nothing
+/// of it is left in the box.
+pub(super) fn convex_in_box(region: &Region, b: [f64; 4]) -> Option<Region> {
+    if !region.holes.is_empty() || !is_convex(&region.outer) {
+        return None;
+    }
+    let outer = dedup_ring(ring_in_box(&region.outer, b));
+    if outer.len() < 3 || ring_signed_area(&outer) <= 0.0 {
+        return None;
+    }
+    Some(Region {
+        outer,
+        circle: None,
+        ..region.clone()
+    })
+}
+
+/// A counter-clockwise ring that turns left (or goes straight) at every vertex.
+fn is_convex(ring: &[Point]) -> bool {
+    let n = ring.len();
+    (0..n).all(|i| {
+        let (a, b, c) = (ring[i], ring[(i + 1) % n], ring[(i + 2) % n]);
+        (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) >= 0.0
+    })
 }

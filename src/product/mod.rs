@@ -18,8 +18,8 @@ pub use geometry::CIRCLE_VERTICES;
 pub use parse::{MAX_GRID_CELLS, ProductError};
 pub use raster::{Grid, Masks};
 pub use region_cover::{RegionCoverage, RegionMasks};
-pub use toml_write::product_toml;
 pub use split::STITCH_TOL_MM;
+pub use toml_write::product_toml;
 
 use crate::geom::Point;
 

@@ -213,12 +213,19 @@ fn clip(ring: &[Point], out: &mut Vec<Point>, side: Side) {
 
 /// Signed area of `ring ∩ box`, box `[xmin, ymin, xmax, ymax]`, mm².
 pub fn ring_area_in_box(ring: &[Point], b: [f64; 4]) -> f64 {
+    signed_area_about(&ring_in_box(ring, b), [b[0], b[1]])
+}
+
+/// `ring` clipped to the box `[xmin, ymin, xmax, ymax]` (Sutherland–
+/// Hodgman): exactly `ring ∩ box` when the ring is convex; a concave ring
+/// may keep degenerate bridge edges along the box (see the module doc).
+pub fn ring_in_box(ring: &[Point], b: [f64; 4]) -> Vec<Point> {
     let (mut one, mut two) = (Vec::new(), Vec::new());
     clip(ring, &mut one, Side::Right(b[0]));
     clip(&one, &mut two, Side::Left(b[2]));
     clip(&two, &mut one, Side::Above(b[1]));
     clip(&one, &mut two, Side::Below(b[3]));
-    signed_area_about(&two, [b[0], b[1]])
+    two
 }
 
 /// Shoelace area with coordinates taken relative to `origin` (the cell's

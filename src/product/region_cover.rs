@@ -49,7 +49,11 @@ impl RegionMasks {
                 RegionCoverage {
                     name: name.clone(),
                     area_mm2: sum * cell2,
-                    coverage: if sum > 0.0 { (covered / sum).min(1.0) } else { 0.0 },
+                    coverage: if sum > 0.0 {
+                        (covered / sum).min(1.0)
+                    } else {
+                        0.0
+                    },
                     uncovered_cells: mask
                         .iter()
                         .zip(m_comp)

@@ -139,7 +139,10 @@ pub(super) fn check_regions(
             clipped.push((region, span));
             continue;
         }
-        let pieces = super::split::pieces_in(&region, rect);
+        let pieces = match geometry::convex_in_box(&region, rect) {
+            Some(piece) => vec![piece],
+            None => super::split::pieces_in(&region, rect),
+        };
         notes.push(format!(
             "{} sticks out of the domain [0, {}] × [0, {}] mm: clipped to it ({:.6} mm² of its \
              {:.6} mm² lay outside{})",
