@@ -57,10 +57,7 @@ fn assert_same_product(drawn: &Product, typed: &Product, what: &str) {
         }
     }
     let options = ModelOptions::default();
-    let (ma, mb) = (
-        Model::new(drawn, options.clone()),
-        Model::new(typed, options),
-    );
+    let (ma, mb) = (Model::new(drawn, options), Model::new(typed, options));
     let path = serpentine();
     let ea = ma.evaluate(&path, &mut ma.workspace()).unwrap();
     let eb = mb.evaluate(&path, &mut mb.workspace()).unwrap();
@@ -404,17 +401,18 @@ mod written_back {
     }
 
     fn polyline(ring: &[[f64; 2]]) -> EntityType {
-        let mut poly = LwPolyline::default();
-        poly.flags = 1;
-        poly.vertices = ring
-            .iter()
-            .map(|p| LwPolylineVertex {
-                x: p[0],
-                y: p[1],
-                ..Default::default()
-            })
-            .collect();
-        EntityType::LwPolyline(poly)
+        EntityType::LwPolyline(LwPolyline {
+            flags: 1,
+            vertices: ring
+                .iter()
+                .map(|p| LwPolylineVertex {
+                    x: p[0],
+                    y: p[1],
+                    ..Default::default()
+                })
+                .collect(),
+            ..Default::default()
+        })
     }
 
     proptest! {

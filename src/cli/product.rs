@@ -79,7 +79,7 @@ fn from_dxf(args: FromDxfArgs) -> Result<Outcome> {
             bail!("{flag} must be > 0 mm, found {v}");
         }
     }
-    if !(args.margin >= 0.0) {
+    if args.margin.is_nan() || args.margin < 0.0 {
         bail!("--margin must be ≥ 0 mm, found {}", args.margin);
     }
     let units = match &args.units {

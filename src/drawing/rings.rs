@@ -159,7 +159,7 @@ fn join(
 ) -> Result<Vec<Chain>, DrawingError> {
     let end = |e: usize| {
         let points = &pieces[e / 2].1;
-        if e % 2 == 0 {
+        if e.is_multiple_of(2) {
             points[0]
         } else {
             points[points.len() - 1]
@@ -280,7 +280,7 @@ fn nest(rings: Vec<Ring>) -> Vec<DrawnRegion> {
     let mut regions: Vec<Option<DrawnRegion>> = vec![None; n];
     let mut parent_of = vec![None; n];
     for i in 0..n {
-        if containers[i].len() % 2 == 0 {
+        if containers[i].len().is_multiple_of(2) {
             regions[i] = Some(DrawnRegion {
                 source: rings[i].source.clone(),
                 outer: rings[i].points.clone(),

@@ -34,7 +34,7 @@ pub(super) fn points(spline: &Spline, tol: f64) -> Result<Vec<Point>, String> {
     } else {
         vec![1.0; ctrl.len()]
     };
-    if weights.iter().any(|w| !(*w > 0.0)) {
+    if weights.iter().any(|w| w.is_nan() || *w <= 0.0) {
         return Err("this SPLINE has a weight that is not positive".into());
     }
     let curve = Nurbs {
@@ -101,8 +101,9 @@ impl Nurbs<'_> {
                 let i = s - p + j;
                 let denom = k[i + p + 1 - r] - k[i];
                 let alpha = if denom > 0.0 { (u - k[i]) / denom } else { 0.0 };
-                for c in 0..3 {
-                    d[j][c] = (1.0 - alpha) * d[j - 1][c] + alpha * d[j][c];
+                let prev = d[j - 1];
+                for (c, value) in d[j].iter_mut().enumerate() {
+                    *value = (1.0 - alpha) * prev[c] + alpha * *value;
                 }
             }
         }

@@ -7,6 +7,9 @@ use super::geometry::{self, AREA_REL_TOL, normalize_ring};
 use super::toml_read::{Table, fmt_num};
 use super::{Circle, Domain, ProductError, Region, RegionKind};
 
+/// A region and the span of the table it came from, for messages.
+pub(super) type PlacedRegion = (Region, Range<usize>);
+
 /// All `[[cooling]]` or `[[taboo]]` tables, each with its span.
 pub(super) fn read_regions(
     top: &Table<'_, '_>,
@@ -128,7 +131,7 @@ pub(super) fn check_regions(
     domain: &Domain,
     cooling: &[(Region, Range<usize>)],
     taboo: Vec<(Region, Range<usize>)>,
-) -> Result<(Vec<(Region, Range<usize>)>, Vec<String>), ProductError> {
+) -> Result<(Vec<PlacedRegion>, Vec<String>), ProductError> {
     let src = top.src;
     let rect = [0.0, 0.0, domain.width, domain.height];
     let mut notes = Vec::new();
