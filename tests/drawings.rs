@@ -716,4 +716,33 @@ mod cli {
             "{text}"
         );
     }
+
+    #[test]
+    fn compare_gives_each_side_its_coverage_per_region() {
+        let expert = FsPath::new(env!("CARGO_MANIFEST_DIR"))
+            .join("samples/experts/f-dxf-baseplate/drawn.json");
+        let expert = expert.to_str().unwrap();
+        let run = timplan(&[
+            "compare",
+            &sample("f-dxf-baseplate.toml"),
+            "--expert",
+            expert,
+            "--optimized",
+            expert,
+            "--json",
+        ]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let json: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+        for side in ["expert", "optimized"] {
+            let regions = json[side]["regions"]["regions"].as_array().unwrap();
+            assert_eq!(regions.len(), 2, "{side}");
+            assert!(json[side]["regions"]["amount_mm3"].as_f64().unwrap() > 0.0);
+        }
+        // The same path on both sides: the same coverage per region.
+        assert_eq!(json["expert"]["regions"], json["optimized"]["regions"]);
+    }
 }

@@ -6,6 +6,7 @@
 
 mod cycle;
 mod picture;
+mod regions;
 
 use super::{Outcome, inputs};
 use anyhow::{Context, Result, bail};
@@ -131,22 +132,39 @@ pub fn run(args: Args) -> Result<Outcome> {
         }
     }
 
+    let region_masks = timplan::product::RegionMasks::new(&product);
+    let per_region = [
+        regions::side_regions(&model, &region_masks, &expert.path, &comparison.expert)?,
+        regions::side_regions(
+            &model,
+            &region_masks,
+            &optimized.path,
+            &comparison.optimized,
+        )?,
+    ];
     if args.json {
-        let value = comparison_json(
+        let mut value = comparison_json(
             &product,
             &comparison,
             [&expert, &optimized],
             cycles.as_ref(),
             profile.as_ref(),
         );
+        for (side, (amount, r)) in ["expert", "optimized"].into_iter().zip(&per_region) {
+            value[side]["regions"] = regions::side_regions_json(*amount, r);
+        }
         println!("{}", serde_json::to_string_pretty(&value)?);
     } else {
         let table = comparison_table(&comparison, [&expert, &optimized], cycles.as_ref());
         print!("{}", heading(&product, &comparison, profile.as_ref()));
+        let by_region = regions::regions_table([&per_region[0], &per_region[1]]);
         if args.markdown {
             println!("{}", table.to_markdown().trim_end());
+            println!("\n{}", by_region.to_markdown().trim_end());
         } else {
             println!("{}", table.to_text().trim_end());
+            println!("\ncoverage per cooling region, each side at its amount for the target:");
+            println!("{}", by_region.to_text().trim_end());
         }
         for c in cycles.iter().flatten() {
             for note in &c.notes {
