@@ -16,8 +16,14 @@ pub fn print_warnings(file: &FsPath, model: &timplan::model::Model) {
     }
 }
 
+/// Reads a product; what its loading assumed or adjusted (`spec/cad.md`:
+/// units, clipped taboo zones, ignored drawing entities) goes to stderr.
 pub fn product(file: &FsPath) -> Result<Product> {
-    Ok(Product::load(file)?)
+    let (product, notes) = Product::load_with_notes(file)?;
+    for note in notes {
+        eprintln!("{}: note: {note}", file.display());
+    }
+    Ok(product)
 }
 
 /// A path from `path.json`. A program here is said to be one, with what

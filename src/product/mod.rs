@@ -2,19 +2,24 @@
 //! (`spec/model.md §1`). A product is plain data, read from `product.toml`
 //! and validated on load; `raster` turns its regions into grid masks.
 
+pub mod drawing;
 mod geometry;
 mod parse;
 pub mod raster;
+mod region_cover;
 mod regions;
 mod split;
 #[cfg(test)]
 mod tests;
 mod toml_read;
+mod toml_write;
 
 pub use geometry::CIRCLE_VERTICES;
 pub use parse::{MAX_GRID_CELLS, ProductError};
 pub use raster::{Grid, Masks};
+pub use region_cover::{RegionCoverage, RegionMasks};
 pub use split::STITCH_TOL_MM;
+pub use toml_write::product_toml;
 
 use crate::geom::Point;
 
@@ -47,6 +52,9 @@ pub struct Region {
     pub holes: Vec<Vec<Point>>,
     /// The circle it was given as, if any (for pictures and reports).
     pub circle: Option<Circle>,
+    /// `name = "pad left"` on a typed region; `LAYER: ENTITY #HANDLE` on a
+    /// drawn one (`spec/cad.md`, "Regions get names").
+    pub name: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -390,6 +390,7 @@ impl SmallScene {
                 outer: ring(COOLING_RECT),
                 holes: vec![],
                 circle: None,
+                name: None,
             }],
             taboo: vec![Region {
                 kind: RegionKind::Taboo,
@@ -397,6 +398,7 @@ impl SmallScene {
                 outer: ring(TABOO_RECT),
                 holes: vec![],
                 circle: None,
+                name: None,
             }],
             path,
             cool,
