@@ -42,13 +42,31 @@ fn command_lines(text: &str) -> Vec<String> {
     lines
 }
 
-/// The long and short flags `timplan CMD --help` lists.
-fn flags_of(command: &str) -> BTreeSet<String> {
+/// The subcommands `timplan CMD --help` lists (`product from-dxf`).
+fn subcommands_of(command: &str) -> BTreeSet<String> {
     let out = Command::new(env!("CARGO_BIN_EXE_timplan"))
         .args([command, "--help"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "`timplan {command} --help` failed");
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .map(String::from)
+        .collect()
+}
+
+/// The long and short flags `timplan CMD… --help` lists.
+fn flags_of(command: &[&str]) -> BTreeSet<String> {
+    let out = Command::new(env!("CARGO_BIN_EXE_timplan"))
+        .args(command)
+        .arg("--help")
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "`timplan {command:?} --help` failed");
     let help = String::from_utf8(out.stdout).unwrap();
     let mut flags = BTreeSet::new();
     for word in help.split(|c: char| c.is_whitespace() || c == ',' || c == '[' || c == ']') {
@@ -68,16 +86,26 @@ fn every_command_and_flag_in_readme_is_one_the_binary_takes() {
     assert!(lines.len() >= 15, "README's command lines: {lines:?}");
     let mut commands = BTreeSet::new();
     for line in &lines {
-        let mut words = line.split_whitespace().skip(1);
+        let mut words = line.split_whitespace().skip(1).peekable();
         let command = words.next().expect("a command after timplan").to_string();
-        let flags = flags_of(&command);
+        let mut full = vec![command.as_str()];
+        let sub = words
+            .peek()
+            .filter(|w| subcommands_of(&command).contains(**w))
+            .map(|w| w.to_string());
+        if sub.is_some() {
+            words.next();
+        }
+        full.extend(sub.as_deref());
+        let flags = flags_of(&full);
         for word in words {
             let word = word.trim_matches(|c| c == '[' || c == ']');
             let flag = word.split('=').next().unwrap_or("");
             if flag.starts_with('-') && flag != "-" && !flag.starts_with("---") {
                 assert!(
                     flags.contains(flag),
-                    "README uses `{flag}` with `timplan {command}`, which has {flags:?}"
+                    "README uses `{flag}` with `timplan {}`, which has {flags:?}",
+                    full.join(" ")
                 );
             }
         }
