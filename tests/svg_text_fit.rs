@@ -58,16 +58,17 @@ fn to_root(elements: &[Element], k: usize) -> Affine {
             .ancestors
             .iter()
             .position(|&x| elements[x].name == "svg");
-        if e.name == "svg" && root.is_some_and(|r| depth > r) {
-            if let Some(vb) = e.attrs.get("viewBox") {
-                let v: Vec<f64> = vb.split(' ').map(|x| x.parse().unwrap()).collect();
-                let get = |n: &str| e.attrs.get(n).map_or(0.0, |x| number(x));
-                let (sx, sy) = (get("width") / v[2], get("height") / v[3]);
-                m = compose(
-                    m,
-                    [sx, 0.0, 0.0, sy, get("x") - sx * v[0], get("y") - sy * v[1]],
-                );
-            }
+        if e.name == "svg"
+            && root.is_some_and(|r| depth > r)
+            && let Some(vb) = e.attrs.get("viewBox")
+        {
+            let v: Vec<f64> = vb.split(' ').map(|x| x.parse().unwrap()).collect();
+            let get = |n: &str| e.attrs.get(n).map_or(0.0, |x| number(x));
+            let (sx, sy) = (get("width") / v[2], get("height") / v[3]);
+            m = compose(
+                m,
+                [sx, 0.0, 0.0, sy, get("x") - sx * v[0], get("y") - sy * v[1]],
+            );
         }
         if let Some(t) = e.attrs.get("transform") {
             m = compose(m, transform(t));
