@@ -208,6 +208,18 @@ fn a_move_entirely_inside_a_taboo_zone_is_caught() {
             .iter()
             .any(|p| p.contains("the descent to strokes[0]"))
     );
+    // One line per move and zone (the bead and the nozzle both enter it),
+    // saying how far the bead must stay from the zone.
+    let lines: Vec<&String> = problems
+        .iter()
+        .filter(|p| p.starts_with("strokes[0] segment [0]→[1]:"))
+        .collect();
+    assert_eq!(lines.len(), 1, "{problems:?}");
+    assert!(
+        lines[0].contains("must stay") && lines[0].contains("clearance"),
+        "{}",
+        lines[0]
+    );
 }
 
 #[test]

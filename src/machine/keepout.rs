@@ -121,7 +121,15 @@ impl std::fmt::Display for KeepOutViolation {
         };
         let edge = self.edge_distance_mm();
         if self.path_distance_mm <= 0.0 {
-            write!(f, "{}: the path enters taboo[{}]", self.at, self.zone)
+            write!(
+                f,
+                "{}: the path enters taboo[{}]; the {what} must stay {:.3} mm from it (half-width {:.3} mm + clearance {:.3} mm)",
+                self.at,
+                self.zone,
+                self.half_width_mm + self.clearance_mm,
+                self.half_width_mm,
+                self.clearance_mm
+            )
         } else if edge < 0.0 {
             write!(
                 f,
@@ -187,18 +195,22 @@ pub fn check_keepout(
             if is_arc {
                 d = (d - CHORD_SAGITTA_MM).max(0.0);
             }
-            for &(part, half_width) in &parts {
-                if d < half_width + clearance - 1e-9 {
-                    out.push(KeepOutViolation {
-                        move_index: step.index,
-                        at: describe(step.index),
-                        zone: zone.index,
-                        part,
-                        path_distance_mm: d,
-                        half_width_mm: half_width,
-                        clearance_mm: clearance,
-                    });
-                }
+            // One violation per move and zone: the part (bead or nozzle)
+            // that comes closest to it, so a path into a zone is said once.
+            let worst = parts
+                .iter()
+                .filter(|(_, half_width)| d < half_width + clearance - 1e-9)
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some(&(part, half_width)) = worst {
+                out.push(KeepOutViolation {
+                    move_index: step.index,
+                    at: describe(step.index),
+                    zone: zone.index,
+                    part,
+                    path_distance_mm: d,
+                    half_width_mm: half_width,
+                    clearance_mm: clearance,
+                });
             }
         }
     }
