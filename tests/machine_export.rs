@@ -220,6 +220,12 @@ fn a_move_entirely_inside_a_taboo_zone_is_caught() {
         "{}",
         lines[0]
     );
+    // Its middle, (37.5, 27.5), is 1.5 mm from every side of the zone.
+    assert!(
+        lines[0].contains("enters taboo[1] 1.500 mm deep"),
+        "{}",
+        lines[0]
+    );
 }
 
 #[test]

@@ -236,6 +236,15 @@ fn optimize_compare_and_study_pictures_fit_their_text() {
         compare.to_str().unwrap(),
     ]);
     assert_fits(&compare);
+    let crosscheck = dir.path().join("crosscheck.svg");
+    timplan(&[
+        "crosscheck",
+        product,
+        expert.to_str().unwrap(),
+        "-o",
+        crosscheck.to_str().unwrap(),
+    ]);
+    assert_fits(&crosscheck);
 
     let grid = dir.path().join("grid.toml");
     std::fs::write(

@@ -13,6 +13,7 @@ use crate::geom::Point;
 use crate::product::Product;
 use geo::TriangulateEarcut;
 use parry2d_f64::math::{Pose, Vector};
+use parry2d_f64::query::PointQuery;
 use parry2d_f64::shape::{Segment, TriMesh};
 use serde::Serialize;
 
@@ -21,6 +22,9 @@ pub struct Zone {
     /// Index among the product's taboo zones (`taboo[i]`).
     pub index: usize,
     mesh: Option<TriMesh>,
+    /// The outline (outer ring and holes) as segments: how deep a path
+    /// goes into the zone is its distance from them.
+    edges: Vec<[Point; 2]>,
 }
 
 /// Chords of arcs deviate from the arc by at most this much; distances are
@@ -41,6 +45,39 @@ impl Zone {
         parry2d_f64::query::distance(&Pose::identity(), &axis, &Pose::identity(), mesh)
             .map_or(0.0, |d| d.distance)
     }
+
+    /// How deep (mm) the segment `a`–`b` reaches into the zone: the largest
+    /// distance from the outline of the points of the segment inside it,
+    /// sampled every [`DEPTH_STEP_MM`] (so it is low by at most that).
+    pub fn depth(&self, a: Point, b: Point) -> f64 {
+        let Some(mesh) = &self.mesh else {
+            return 0.0;
+        };
+        let n = ((crate::geom::dist(a, b) / DEPTH_STEP_MM).ceil() as usize).clamp(1, 10_000);
+        (0..=n)
+            .map(|k| {
+                let t = k as f64 / n as f64;
+                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+            })
+            .filter(|p| mesh.contains_local_point(Vector::new(p[0], p[1])))
+            .map(|p| {
+                self.edges
+                    .iter()
+                    .map(|e| crate::geom::dist2_point_segment(p, e[0], e[1]).sqrt())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Step of [`Zone::depth`]'s samples, mm.
+const DEPTH_STEP_MM: f64 = 0.05;
+
+/// The segments of closed rings.
+fn ring_edges<'a>(rings: impl Iterator<Item = &'a [Point]>) -> Vec<[Point; 2]> {
+    rings
+        .flat_map(|r| (0..r.len()).map(move |i| [r[i], r[(i + 1) % r.len()]]))
+        .collect()
 }
 
 /// The product's taboo zones placed on the machine by the fixture.
@@ -74,9 +111,19 @@ pub fn taboo_zones(product: &Product, profile: &Profile) -> Vec<Zone> {
                 .chunks_exact(3)
                 .map(|t| [t[0] as u32, t[1] as u32, t[2] as u32])
                 .collect();
+            let machine: Vec<Vec<Point>> = std::iter::once(&region.outer)
+                .chain(&region.holes)
+                .map(|r| {
+                    r.iter()
+                        .map(|p| profile.to_machine(*p))
+                        .map(|m| [m[0], m[1]])
+                        .collect()
+                })
+                .collect();
             Zone {
                 index: region.index,
                 mesh: TriMesh::new(vertices, triangles).ok(),
+                edges: ring_edges(machine.iter().map(Vec::as_slice)),
             }
         })
         .collect()
@@ -101,6 +148,8 @@ pub struct KeepOutViolation {
     /// From the move's path (the bead's or nozzle's centre) to the zone;
     /// 0 when the path enters it.
     pub path_distance_mm: f64,
+    /// How deep the move's path reaches into the zone (0 when outside).
+    pub depth_mm: f64,
     /// Half the bead width, or the nozzle radius.
     pub half_width_mm: f64,
     pub clearance_mm: f64,
@@ -123,9 +172,10 @@ impl std::fmt::Display for KeepOutViolation {
         if self.path_distance_mm <= 0.0 {
             write!(
                 f,
-                "{}: the path enters taboo[{}]; the {what} must stay {:.3} mm from it (half-width {:.3} mm + clearance {:.3} mm)",
+                "{}: the path enters taboo[{}] {:.3} mm deep; the {what} must stay {:.3} mm from it (half-width {:.3} mm + clearance {:.3} mm)",
                 self.at,
                 self.zone,
+                self.depth_mm,
                 self.half_width_mm + self.clearance_mm,
                 self.half_width_mm,
                 self.clearance_mm
@@ -202,7 +252,16 @@ pub fn check_keepout(
                 .filter(|(_, half_width)| d < half_width + clearance - 1e-9)
                 .max_by(|a, b| a.1.total_cmp(&b.1));
             if let Some(&(part, half_width)) = worst {
+                let mut from = [step.from[0], step.from[1]];
+                let mut depth_mm: f64 = 0.0;
+                if d <= 0.0 {
+                    for p in &pieces {
+                        depth_mm = depth_mm.max(zone.depth(from, *p));
+                        from = *p;
+                    }
+                }
                 out.push(KeepOutViolation {
+                    depth_mm,
                     move_index: step.index,
                     at: describe(step.index),
                     zone: zone.index,
@@ -243,6 +302,9 @@ mod tests {
                     .collect(),
             )
             .ok(),
+            edges: ring_edges(
+                std::iter::once(outer.as_slice()).chain(holes.iter().map(Vec::as_slice)),
+            ),
         }
     }
 
