@@ -129,3 +129,64 @@ fn every_command_and_flag_in_readme_is_one_the_binary_takes() {
     let missing: Vec<&String> = listed.difference(&commands).collect();
     assert!(missing.is_empty(), "README lacks the commands {missing:?}");
 }
+
+/// Every argument and flag of every command says in `--help` what it is.
+#[test]
+fn every_argument_and_flag_has_a_line_of_help() {
+    let mut commands: Vec<Vec<String>> = Vec::new();
+    let top = Command::new(env!("CARGO_BIN_EXE_timplan"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    for line in String::from_utf8(top.stdout)
+        .unwrap()
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+    {
+        let name = line.split_whitespace().next().unwrap().to_string();
+        if name == "help" {
+            continue;
+        }
+        let subs = subcommands_of(&name);
+        if subs.is_empty() {
+            commands.push(vec![name]);
+        } else {
+            for sub in subs.into_iter().filter(|s| s != "help") {
+                commands.push(vec![name.clone(), sub]);
+            }
+        }
+    }
+    assert!(commands.len() >= 12, "{commands:?}");
+    let mut bare = Vec::new();
+    for command in &commands {
+        let out = Command::new(env!("CARGO_BIN_EXE_timplan"))
+            .args(command)
+            .arg("--help")
+            .output()
+            .unwrap();
+        let help = String::from_utf8(out.stdout).unwrap();
+        let lines: Vec<&str> = help.lines().collect();
+        for (k, line) in lines.iter().enumerate() {
+            let item = line.trim_start();
+            let is_item =
+                line.starts_with("  ") && (item.starts_with('-') || item.starts_with('<'));
+            if !is_item || line.starts_with("          ") {
+                continue;
+            }
+            // The flag and its value name, then two spaces and the help; or
+            // the help on the next, deeper-indented line (clap's long help).
+            let described = item
+                .split_once("  ")
+                .is_some_and(|(_, h)| !h.trim().is_empty())
+                || lines
+                    .get(k + 1)
+                    .is_some_and(|n| n.starts_with("          "));
+            if !described {
+                bare.push(format!("timplan {}: {}", command.join(" "), item));
+            }
+        }
+    }
+    assert!(bare.is_empty(), "without help:\n{}", bare.join("\n"));
+}

@@ -17,6 +17,7 @@ pub struct Args {
     /// Vertices of the synthetic outline.
     #[arg(long, default_value_t = 100_000)]
     outline_vertices: usize,
+    /// Print one JSON object (seconds to load and to build the masks) instead of text.
     #[arg(long)]
     json: bool,
 }
