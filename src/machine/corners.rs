@@ -132,7 +132,10 @@ pub struct Rounding {
 
 /// Replaces each slow corner by a tangent arc of radius `≥ v²/a` (so the
 /// head keeps the feed through it) that fits inside half of each
-/// neighbouring segment (spec step 3). Stitch points are kept: the path must
+/// neighbouring segment (spec step 3). The arc is at least `min_segment_mm`
+/// long too: a larger radius only lets the head go faster, and an arc
+/// shorter than the shortest move the controller runs well would fail the
+/// segment check it was made to pass. Stitch points are kept: the path must
 /// pass through them exactly. `min_segment_mm`: where two arcs would leave
 /// less than this of the segment between them, both grow to meet in its
 /// middle instead of leaving a sliver the controller cannot run.
@@ -157,7 +160,10 @@ pub fn round_corners(
             let k = corner.vertex;
             let turn = std::f64::consts::PI - corner.interior_angle_deg.to_radians();
             half_turn[k] = turn / 2.0;
-            let t = min_radius * (turn / 2.0).tan();
+            // 1e-6 over min_segment, so that rounding of the arc's length
+            // never puts it a hair below the limit.
+            let radius = min_radius.max(min_segment_mm * (1.0 + 1e-6) / turn.max(1e-12));
+            let t = radius * (turn / 2.0).tan();
             let room = dist(points[k - 1], points[k]).min(dist(points[k], points[k + 1])) / 2.0;
             let reason = if keep.iter().any(|q| dist(*q, points[k]) <= 1e-9) {
                 Some("it is a stitch point, which the path must pass through".to_string())
@@ -165,8 +171,9 @@ pub fn round_corners(
                 Some("the path reverses there; no arc is tangent to both segments".to_string())
             } else if t > room {
                 Some(format!(
-                    "an arc of radius {min_radius:.3} mm (v²/a) needs {t:.3} mm of each segment, \
-                     but half of the shorter neighbour is {room:.3} mm"
+                    "an arc of radius {radius:.3} mm (v²/a = {min_radius:.3} mm, and at least \
+                     {min_segment_mm} mm long) needs {t:.3} mm of each segment, but half of the \
+                     shorter neighbour is {room:.3} mm"
                 ))
             } else {
                 None
@@ -334,6 +341,20 @@ mod tests {
             2.0 * (10.0 - rr) + std::f64::consts::FRAC_PI_2 * rr,
             epsilon = 1e-9
         );
+    }
+
+    #[test]
+    fn a_rounding_arc_is_never_shorter_than_min_segment() {
+        // v = 5 mm/s, a = 1500: v²/a = 0.0167 mm, a 90° arc of 0.026 mm. With
+        // min_segment 0.2 mm the radius grows to 0.2/(π/2) = 0.127 mm.
+        let strokes = vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]];
+        let slow = slow_corners(&strokes, 5.0, 1500.0, 0.0001, 0.99);
+        assert_eq!(slow.len(), 1);
+        let r = round_corners(&strokes, &slow, 5.0, 1500.0, &[], 0.2);
+        assert!(r.unrounded.is_empty());
+        let radius = r.rounded[0].radius_mm;
+        assert_relative_eq!(radius, 0.2 / std::f64::consts::FRAC_PI_2, max_relative = 1e-5);
+        assert!(radius * std::f64::consts::FRAC_PI_2 >= 0.2);
     }
 
     #[test]
