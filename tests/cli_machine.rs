@@ -333,3 +333,40 @@ fn implausible_profiles_are_refused_naming_field_value_and_range_and_write_nothi
         assert!(!out.exists(), "{what}");
     }
 }
+
+/// The whole chain on a shipped sample: `optimize --machine` writes the
+/// program (its one slow corner rounded by an arc no shorter than
+/// `min_segment`), and `check` on that program passes every check.
+#[test]
+fn optimize_with_a_machine_writes_a_program_that_check_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("a");
+    let o = out.to_str().unwrap();
+    let run = timplan(&[
+        "optimize",
+        "samples/a-ecu-pad.toml",
+        "--machine",
+        "linuxcnc-gantry",
+        "--runs",
+        "2",
+        "--evals",
+        "200",
+        "--quiet",
+        "-o",
+        o,
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_ne!(run.status.code(), Some(2), "{err}");
+    let program = out.join("best.ngc");
+    assert!(program.is_file(), "no program:\n{err}");
+    let check = timplan(&[
+        "check",
+        "samples/a-ecu-pad.toml",
+        program.to_str().unwrap(),
+        "--machine",
+        "linuxcnc-gantry",
+    ]);
+    let text = String::from_utf8_lossy(&check.stdout);
+    assert_eq!(check.status.code(), Some(0), "{text}");
+    assert!(!text.contains("[FAIL]"), "{text}");
+}

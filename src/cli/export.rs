@@ -268,10 +268,10 @@ pub fn export_into(
 ) -> Result<Option<PathBuf>> {
     let mut checked = export_converged(product, path, profile, false, allow_unconverged)?;
     if !checked.passed && checked.refusal.is_none() {
-        let rounded = export_converged(product, path, profile, true, allow_unconverged)?;
-        if rounded.passed {
-            checked = rounded;
-        }
+        // With corners rounded where they can be. Its report is the one to
+        // show even when it fails too: it says why a corner could not be
+        // rounded, where the sharp one would only say "--round-corners may help".
+        checked = export_converged(product, path, profile, true, allow_unconverged)?;
     }
     let ext = profile
         .template

@@ -353,7 +353,11 @@ mod tests {
         let r = round_corners(&strokes, &slow, 5.0, 1500.0, &[], 0.2);
         assert!(r.unrounded.is_empty());
         let radius = r.rounded[0].radius_mm;
-        assert_relative_eq!(radius, 0.2 / std::f64::consts::FRAC_PI_2, max_relative = 1e-5);
+        assert_relative_eq!(
+            radius,
+            0.2 / std::f64::consts::FRAC_PI_2,
+            max_relative = 1e-5
+        );
         assert!(radius * std::f64::consts::FRAC_PI_2 >= 0.2);
     }
 
