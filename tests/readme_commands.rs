@@ -130,9 +130,8 @@ fn every_command_and_flag_in_readme_is_one_the_binary_takes() {
     assert!(missing.is_empty(), "README lacks the commands {missing:?}");
 }
 
-/// Every argument and flag of every command says in `--help` what it is.
-#[test]
-fn every_argument_and_flag_has_a_line_of_help() {
+/// Every command and nested subcommand (`product from-dxf`) the binary has.
+fn all_commands() -> Vec<Vec<String>> {
     let mut commands: Vec<Vec<String>> = Vec::new();
     let top = Command::new(env!("CARGO_BIN_EXE_timplan"))
         .arg("--help")
@@ -158,6 +157,13 @@ fn every_argument_and_flag_has_a_line_of_help() {
             }
         }
     }
+    commands
+}
+
+/// Every argument and flag of every command says in `--help` what it is.
+#[test]
+fn every_argument_and_flag_has_a_line_of_help() {
+    let commands = all_commands();
     assert!(commands.len() >= 12, "{commands:?}");
     let mut bare = Vec::new();
     for command in &commands {
@@ -189,4 +195,25 @@ fn every_argument_and_flag_has_a_line_of_help() {
         }
     }
     assert!(bare.is_empty(), "without help:\n{}", bare.join("\n"));
+}
+
+/// `-o`, `--out` and `--output` are one flag wherever a command writes
+/// (README, "Commands").
+#[test]
+fn every_command_that_writes_takes_o_out_and_output() {
+    let mut writers = 0;
+    for command in all_commands() {
+        let flags = flags_of(&command.iter().map(String::as_str).collect::<Vec<_>>());
+        if flags.contains("-o") {
+            writers += 1;
+            for long in ["--out", "--output"] {
+                assert!(
+                    flags.contains(long),
+                    "timplan {} lacks {long}",
+                    command.join(" ")
+                );
+            }
+        }
+    }
+    assert!(writers >= 9, "{writers} commands take -o");
 }

@@ -26,7 +26,7 @@ pub struct Args {
     #[arg(long)]
     machine: Option<String>,
     /// An SVG of both squeezes and where they differ.
-    #[arg(short = 'o', long = "output")]
+    #[arg(short = 'o', long = "output", visible_alias = "out")]
     output: Option<PathBuf>,
     /// Replace an existing output file.
     #[arg(long)]

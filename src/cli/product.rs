@@ -60,7 +60,7 @@ struct FromDxfArgs {
     #[arg(long)]
     name: Option<String>,
     /// The product file to write.
-    #[arg(short = 'o', long = "output")]
+    #[arg(short = 'o', long = "output", visible_alias = "out")]
     output: PathBuf,
     /// Replace an existing output file.
     #[arg(long)]
