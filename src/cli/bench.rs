@@ -4,19 +4,13 @@
 use super::model_choice::ModelChoice;
 use super::{Outcome, inputs};
 use anyhow::Result;
-use std::path::PathBuf;
 use std::time::Instant;
 use timplan::model::Model;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The product file (product.toml).
-    product: PathBuf,
-    /// The path to evaluate (path.json), or a program with --machine.
-    path: PathBuf,
-    /// Machine profile to read a program with (a file, or a name in machines/).
-    #[arg(long)]
-    machine: Option<String>,
+    #[command(flatten)]
+    input: inputs::ProductPath,
     /// Number of evaluations.
     #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
     evals: u64,
@@ -29,9 +23,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    let product = inputs::product(&args.product)?;
-    let profile = args.machine.as_deref().map(inputs::profile).transpose()?;
-    let path = inputs::path_or_program(&args.path, profile.as_ref())?;
+    let (product, path) = args.input.load()?;
     let model = Model::new(&product, args.model.options());
     let mut ws = model.workspace();
     let first = model.evaluate(&path, &mut ws)?; // warm-up, and the value every run must repeat

@@ -18,13 +18,8 @@ use timplan::report::{self, CheckpointView};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The product file (product.toml).
-    product: PathBuf,
-    /// The path (path.json), or a program with --machine.
-    path: PathBuf,
-    /// Machine profile to read a program with (a file, or a name in machines/).
-    #[arg(long)]
-    machine: Option<String>,
+    #[command(flatten)]
+    input: inputs::ProductPath,
     /// An SVG of both squeezes and where they differ.
     #[arg(short = 'o', long = "output", visible_alias = "out")]
     output: Option<PathBuf>,
@@ -37,11 +32,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    let product = inputs::product(&args.product)?;
-    let profile = args.machine.as_deref().map(inputs::profile).transpose()?;
-    let path = inputs::path_or_program(&args.path, profile.as_ref())?;
+    let (product, path) = args.input.load()?;
     if let Some(out) = &args.output {
-        fsio::ensure_not_input(out, &[args.product.as_path(), args.path.as_path()])?;
+        fsio::ensure_not_input(
+            out,
+            &[args.input.product.as_path(), args.input.path.as_path()],
+        )?;
     }
     let both = Both::evaluate(&product, &path)?;
     let (heuristic, h_ws, s_ws) = (&both.heuristic, &both.h_ws, &both.s_ws);

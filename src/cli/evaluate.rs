@@ -3,19 +3,13 @@
 use super::model_choice::ModelChoice;
 use super::{Outcome, inputs};
 use anyhow::Result;
-use std::path::PathBuf;
 use timplan::model::{Evaluation, MODEL_VERSION, Model, ModelOptions};
 use timplan::product::{RegionCoverage, RegionMasks};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The product file (product.toml).
-    product: PathBuf,
-    /// The path (path.json), or a program with --machine.
-    path: PathBuf,
-    /// Machine profile to read a program with (a file, or a name in machines/).
-    #[arg(long)]
-    machine: Option<String>,
+    #[command(flatten)]
+    input: inputs::ProductPath,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -28,15 +22,13 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
-    let product = inputs::product(&args.product)?;
-    let profile = args.machine.as_deref().map(inputs::profile).transpose()?;
-    let path = inputs::path_or_program(&args.path, profile.as_ref())?;
+    let (product, path) = args.input.load()?;
     let options = ModelOptions {
         steps: args.steps as usize,
         ..args.model.options()
     };
     let model = Model::new(&product, options);
-    inputs::print_warnings(&args.product, &model);
+    inputs::print_warnings(&args.input.product, &model);
     let mut ws = model.workspace();
     let eval = model.evaluate(&path, &mut ws)?;
     let regions = RegionMasks::new(&product).coverage(&ws.squeeze.checkpoints[0].m_comp);

@@ -9,6 +9,29 @@ use timplan::machine::{Profile, read_program};
 use timplan::path::Path;
 use timplan::product::Product;
 
+/// The product and the path that `evaluate`, `bench` and `crosscheck`
+/// read: a path.json, or a program read under `--machine`.
+#[derive(clap::Args)]
+pub struct ProductPath {
+    /// The product file (product.toml).
+    pub product: std::path::PathBuf,
+    /// The path (path.json), or a program with --machine.
+    pub path: std::path::PathBuf,
+    /// Machine profile to read a program with (a file, or a name in machines/).
+    #[arg(long)]
+    pub machine: Option<String>,
+}
+
+impl ProductPath {
+    /// The product and the path, in product coordinates.
+    pub fn load(&self) -> Result<(Product, Path)> {
+        let product = product(&self.product)?;
+        let profile = self.machine.as_deref().map(profile).transpose()?;
+        let path = path_or_program(&self.path, profile.as_ref())?;
+        Ok((product, path))
+    }
+}
+
 /// Prints the product's warnings (`model::warnings`) on stderr.
 pub fn print_warnings(file: &FsPath, model: &timplan::model::Model) {
     for warning in model.warnings() {
