@@ -6,21 +6,9 @@
 mod common;
 
 use common::*;
-use std::process::Command;
-
-fn timplan(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_timplan"))
-        .args(args)
-        .output()
-        .expect("run timplan")
-}
 
 fn case(name: &str) -> (String, String) {
-    let dir = fixtures_hs_dir().join(name);
-    (
-        dir.join("product.toml").display().to_string(),
-        dir.join("path.json").display().to_string(),
-    )
+    case_files(&fixtures_hs_dir().join(name))
 }
 
 #[test]

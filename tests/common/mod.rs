@@ -1,5 +1,5 @@
-//! Helpers shared by the integration tests: where the fixtures are, and
-//! the parity tolerances of `../shared/fixtures/README.md`.
+//! Helpers shared by the integration tests: where the fixtures are, the
+//! parity tolerances of `../shared/fixtures/README.md`, and the binary.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -52,4 +52,20 @@ pub fn cell_agrees(got: f64, want: f64) -> bool {
 pub fn read_json(path: &std::path::Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// `timplan ARGS…`, run to the end.
+pub fn timplan(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_timplan"))
+        .args(args)
+        .output()
+        .expect("run timplan")
+}
+
+/// A fixture case's `product.toml` and `path.json`, as arguments.
+pub fn case_files(dir: &std::path::Path) -> (String, String) {
+    (
+        dir.join("product.toml").display().to_string(),
+        dir.join("path.json").display().to_string(),
+    )
 }
