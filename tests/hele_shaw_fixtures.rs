@@ -80,16 +80,8 @@ fn check_case(dir: &std::path::Path) -> Vec<String> {
             &want.into(),
         );
     }
-    for (name, got) in [
-        ("comp_cool", t.comp_cool),
-        ("comp_over", t.comp_over),
-        ("comp_tab", t.comp_tab),
-        ("init_over", t.init_over),
-        ("void_area_init", t.void_area_init),
-        ("void_area_med", t.void_area_med),
-        ("void_bin_init", t.void_bin_init),
-        ("void_bin_med", t.void_bin_med),
-    ] {
+    // Every term, by the names of `evaluate --json` and the fixtures.
+    for (name, got) in t.entries() {
         metric(&format!("terms.{name}"), got, &expected["terms"][name]);
     }
     if m.converged != expected["converged"].as_bool().unwrap() {

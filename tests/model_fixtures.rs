@@ -137,16 +137,8 @@ fn check_case(dir: &std::path::Path, masks: Masks, product: &Product) -> Vec<Str
     }
     let t = &eval.terms;
     let terms = &expected["terms"];
-    for (name, got) in [
-        ("comp_cool", t.comp_cool),
-        ("comp_over", t.comp_over),
-        ("comp_tab", t.comp_tab),
-        ("init_over", t.init_over),
-        ("void_area_init", t.void_area_init),
-        ("void_area_med", t.void_area_med),
-        ("void_bin_init", t.void_bin_init),
-        ("void_bin_med", t.void_bin_med),
-    ] {
+    // Every term, by the names of `evaluate --json` and the fixtures.
+    for (name, got) in t.entries() {
         metric(&mut failures, &format!("terms.{name}"), got, &terms[name]);
     }
     failures
