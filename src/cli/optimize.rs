@@ -158,7 +158,7 @@ pub fn run(args: Args) -> Result<Outcome> {
 
     let started = Instant::now();
     let optimized = std::thread::scope(|scope| {
-        let work = scope.spawn(|| optimize_product(&product, &config, threads, &progress));
+        let work = scope.spawn(|| optimize_product(&product, &model, &config, threads, &progress));
         while !work.is_finished() {
             bar.set_position(progress.evaluations() as u64);
             let best = progress.best_objective();
@@ -276,16 +276,18 @@ pub fn run(args: Args) -> Result<Outcome> {
     })
 }
 
+/// `model` is the whole product's (built once, for its warnings and the
+/// runs); a split product's sub-areas build their own.
 fn optimize_product(
     product: &Product,
+    model: &Model,
     config: &RunsConfig,
     threads: Option<usize>,
     progress: &Progress,
 ) -> Result<Optimized> {
-    let options = ModelOptions::default();
+    let options = model.options;
     if product.splits.is_empty() {
-        let model = Model::new(product, options);
-        let problem = Problem::whole(&model, product.domain.width, product.domain.height);
+        let problem = Problem::whole(model, product.domain.width, product.domain.height);
         Ok(Optimized::Whole(optimize(
             &problem, config, threads, progress,
         )?))
