@@ -134,6 +134,11 @@ impl Both {
 
     /// The one-line summary `optimize` prints for its best path.
     pub fn summary_line(&self) -> String {
+        format!("  cross-check (Hele-Shaw): {}\n", self.summary())
+    }
+
+    /// IoU, both coverages and objectives, and the verdict, in words.
+    pub fn summary(&self) -> String {
         let pct = |x: f64| format!("{} %", fixed(100.0 * x, 2));
         let verdict = if self.check.agree {
             "agree".to_string()
@@ -141,7 +146,7 @@ impl Both {
             format!("DIFFER ({})", self.check.differences.join("; "))
         };
         format!(
-            "  cross-check (Hele-Shaw): IoU {}, coverage {} heuristic / {} Hele-Shaw, objective {} / {}: {verdict}\n",
+            "IoU {}, coverage {} heuristic / {} Hele-Shaw, objective {} / {}: {verdict}",
             fixed(self.check.min_iou(), 3),
             pct(self.h.metrics.coverage),
             pct(self.s.metrics.coverage),

@@ -216,13 +216,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         config: &config,
         seconds,
         evaluations: total,
-        crosscheck: Some(
-            cross
-                .summary_line()
-                .trim()
-                .trim_start_matches("cross-check (Hele-Shaw): ")
-                .to_string(),
-        ),
+        crosscheck: Some(cross.summary()),
     };
     if args.force {
         // No program of an earlier run may stay beside the new results.
