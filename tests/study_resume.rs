@@ -9,9 +9,11 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 use study_support::*;
 
-/// Long enough runs (9 × 1 000 evaluations, one thread) that a stop lands
-/// between the first finished runs and the last.
-const SLOW: [&str; 4] = ["--evals", "1000", "--threads", "1"];
+/// Long enough runs (9 × 4 000 evaluations, one thread) that a stop lands
+/// between the first finished runs and the last. With 1 000, an idle
+/// machine finished the 7 runs left after the second in the time the test
+/// took to send the signal (a fresh-clone run saw exit 0).
+const SLOW: [&str; 4] = ["--evals", "4000", "--threads", "1"];
 
 /// A study's output files and its runs without timings.
 type Reference = (Vec<(String, Vec<u8>)>, Vec<serde_json::Value>);
