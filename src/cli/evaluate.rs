@@ -4,6 +4,7 @@ use super::model_choice::ModelChoice;
 use super::{Outcome, inputs};
 use anyhow::Result;
 use timplan::model::{Evaluation, MODEL_VERSION, Model, ModelOptions};
+use timplan::optimize::machine::{MachineAware, MachineLimits, MachineScore};
 use timplan::product::{RegionCoverage, RegionMasks};
 
 #[derive(clap::Args)]
@@ -22,6 +23,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
+    // A path.json with --machine is evaluated as the machine lays it, as
+    // `optimize --machine` scores it (a program is its own as-run path).
+    let planned_on = match &args.input.machine {
+        Some(name) if !inputs::is_program(&args.input.path) => Some(inputs::profile(name)?),
+        _ => None,
+    };
     let (product, path) = args.input.load()?;
     let options = ModelOptions {
         steps: args.steps as usize,
@@ -30,10 +37,43 @@ pub fn run(args: Args) -> Result<Outcome> {
     let model = Model::new(&product, options);
     inputs::print_warnings(&args.input.product, &model);
     let mut ws = model.workspace();
-    let eval = model.evaluate(&path, &mut ws)?;
+    let (eval, machine) = match &planned_on {
+        None => (model.evaluate(&path, &mut ws)?, None),
+        Some(profile) => {
+            let aware = MachineAware::new(
+                &product,
+                profile,
+                path.amount_mm3.unwrap_or(model.default_amount_mm3),
+                MachineLimits::default(),
+            );
+            let (eval, score) = aware.evaluate(&model, &path, &mut ws).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: {} cannot plan this path, or its as-run squeeze does not settle (timplan check gives the machine's report)",
+                    args.input.path.display(),
+                    profile.name
+                )
+            })?;
+            (eval, Some(score))
+        }
+    };
     let regions = RegionMasks::new(&product).coverage(&ws.squeeze.checkpoints[0].m_comp);
     if args.json {
         let mut json = evaluation_json(&eval);
+        if let Some(m) = &machine {
+            // spec: terms.machine is L_machine; the objective adds
+            // w_machine times it to the model's L of the as-run path.
+            json["terms"]["machine"] = m.cost.total.into();
+            json["machine"] = serde_json::json!({
+                "profile": planned_on.as_ref().map(|p| p.name.clone()),
+                "w_machine": product.objective.w_machine,
+                "model_objective": m.model_objective,
+                "l_machine": m.cost.total,
+                "violations": m.cost.violations,
+                "feed_mm_per_min": m.feed.feed_mm_per_min,
+                "cycle_time_s": m.cycle.total_s,
+                "rounded_corners": m.rounded_corners,
+            });
+        }
         json["model"] = options.routing.name().into();
         json["regions"] = regions_json(&regions);
         println!("{}", serde_json::to_string_pretty(&json)?);
@@ -43,6 +83,9 @@ pub fn run(args: Args) -> Result<Outcome> {
             ModelChoice::HeleShaw => format!("{}, Hele-Shaw model", product.name),
         };
         print!("{}", evaluation_text(&name, &eval));
+        if let Some(m) = &machine {
+            print!("{}", machine_text(m, product.objective.w_machine));
+        }
         print!("{}", regions_text(&regions));
     }
     Ok(Outcome::Ok)
@@ -160,6 +203,23 @@ pub fn evaluation_text(name: &str, eval: &Evaluation) -> String {
     out += "  terms\n";
     for (k, v) in t.entries() {
         out += &format!("    {k:<15} {}\n", fixed(v, 6));
+    }
+    out
+}
+
+/// The machine's lines under the metrics: `L_machine` and its violations.
+fn machine_text(m: &MachineScore, w_machine: f64) -> String {
+    let mut out = format!(
+        "  as the machine lays it: F{} mm/min, cycle time {:.2} s, {} corner(s) rounded\n  \
+         model objective {:.6} + w_machine {w_machine} × L_machine {:.6}\n",
+        m.feed.feed_mm_per_min,
+        m.cycle.total_s,
+        m.rounded_corners,
+        m.model_objective,
+        m.cost.total
+    );
+    for v in &m.cost.violations {
+        out += &format!("    {}: {:.6}: {}\n", v.check, v.cost, v.at);
     }
     out
 }

@@ -66,8 +66,33 @@ pub struct Checked {
     passed: bool,
     program: Option<String>,
     eval: Evaluation,
+    /// The names of the checks that failed.
+    pub failed: Vec<&'static str>,
     /// Why no program is written although the machine's checks passed.
-    refusal: Option<String>,
+    pub refusal: Option<String>,
+}
+
+impl Checked {
+    /// A program may be written.
+    pub fn passed(&self) -> bool {
+        self.passed
+    }
+
+    pub fn program(&self) -> Option<&str> {
+        self.program.as_deref()
+    }
+
+    /// What stopped the program, in a few words: the failed checks, or the
+    /// refusal.
+    pub fn stopped_by(&self) -> String {
+        if !self.failed.is_empty() {
+            format!("failed {}", self.failed.join(", "))
+        } else if self.refusal.is_some() {
+            "not converged as the machine runs it".into()
+        } else {
+            String::new()
+        }
+    }
 }
 
 /// The program's header note when `--allow-unconverged` wrote it.
@@ -83,18 +108,29 @@ pub fn export_converged(
     round_corners: bool,
     allow_unconverged: bool,
 ) -> Result<Checked> {
-    let checked = export_path(product, path, profile, round_corners, Vec::new())?;
+    let options = ExportOptions {
+        round_corners,
+        ..ExportOptions::default()
+    };
+    export_converged_with(product, path, profile, options, allow_unconverged)
+}
+
+/// [`export_converged`] with every export option given.
+pub fn export_converged_with(
+    product: &Product,
+    path: &Path,
+    profile: &Profile,
+    options: ExportOptions,
+    allow_unconverged: bool,
+) -> Result<Checked> {
+    let checked = export_path(product, path, profile, options.clone())?;
     if checked.eval.metrics.converged {
         return Ok(checked);
     }
     if allow_unconverged {
-        return export_path(
-            product,
-            path,
-            profile,
-            round_corners,
-            vec![UNCONVERGED_NOTE.into()],
-        );
+        let mut options = options;
+        options.notes.push(UNCONVERGED_NOTE.into());
+        return export_path(product, path, profile, options);
     }
     Ok(Checked {
         passed: false,
@@ -112,16 +148,10 @@ fn export_path(
     product: &Product,
     path: &Path,
     profile: &Profile,
-    round_corners: bool,
-    notes: Vec<String>,
+    options: ExportOptions,
 ) -> Result<Checked> {
     let model = Model::new(product, ModelOptions::default());
     let amount = path.amount_mm3.unwrap_or(model.default_amount_mm3);
-    let options = ExportOptions {
-        round_corners,
-        notes,
-        corruption: None,
-    };
     let out = export(product, path, amount, profile, &options)?;
     let mut ws = model.workspace();
     let eval = model.evaluate(&out.run_path, &mut ws)?;
@@ -129,6 +159,7 @@ fn export_path(
         report_text: out.report.to_string(),
         report_json: out.report.to_json(),
         passed: out.report.passed() && out.program.is_some(),
+        failed: out.report.failed().map(|c| c.name).collect(),
         program: out.program,
         eval,
         refusal: None,
@@ -227,13 +258,18 @@ pub fn run_check(args: CheckArgs) -> Result<Outcome> {
             report_text: report.to_string(),
             report_json,
             passed: report.passed(),
+            failed: report.checks.iter().filter(|c| !c.passed).map(|c| c.name).collect(),
             program: None,
             eval,
             refusal: None,
         }
     } else {
         let path = inputs::path(&args.path)?;
-        export_path(&product, &path, &profile, args.round_corners, Vec::new())?
+        let options = ExportOptions {
+            round_corners: args.round_corners,
+            ..ExportOptions::default()
+        };
+        export_path(&product, &path, &profile, options)?
     };
     print(&checked, args.json, None)?;
     Ok(if checked.passed {
@@ -252,49 +288,6 @@ fn default_output(path: &std::path::Path, profile: &Profile) -> PathBuf {
         .and_then(|e| e.to_str())
         .unwrap_or("nc");
     path.with_extension(ext)
-}
-
-/// `optimize --machine`: exports the best path into the result folder the
-/// same way `export` does (written only when every check passes; corners
-/// rounded when that is what makes it pass). Returns the program's file, or
-/// `None` when a check refused it (the report is printed either way).
-pub fn export_into(
-    product: &Product,
-    path: &Path,
-    profile: &Profile,
-    dir: &std::path::Path,
-    quiet: bool,
-    allow_unconverged: bool,
-) -> Result<Option<PathBuf>> {
-    let mut checked = export_converged(product, path, profile, false, allow_unconverged)?;
-    if !checked.passed && checked.refusal.is_none() {
-        // With corners rounded where they can be. Its report is the one to
-        // show even when it fails too: it says why a corner could not be
-        // rounded, where the sharp one would only say "--round-corners may help".
-        checked = export_converged(product, path, profile, true, allow_unconverged)?;
-    }
-    let ext = profile
-        .template
-        .path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("nc");
-    let file = dir.join(format!("best.{ext}"));
-    let written = match (&checked.program, checked.passed) {
-        (Some(text), true) => {
-            write_program(&file, text, true)
-                .with_context(|| format!("writing {}", file.display()))?;
-            Some(file)
-        }
-        _ => None,
-    };
-    if !quiet {
-        eprintln!("{}", checked.report_text);
-    }
-    if let (None, Some(why)) = (&written, &checked.refusal) {
-        eprintln!("timplan: {why}");
-    }
-    Ok(written)
 }
 
 /// Extensions of the shipped templates: the program files `optimize

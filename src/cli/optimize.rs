@@ -15,8 +15,12 @@ use timplan::optimize::runs::{
     Problem, Progress, Runs, RunsConfig, SegmentRange, Strategy, optimize,
 };
 use timplan::optimize::split::{SplitResult, optimize_split};
+use timplan::machine::Profile;
+use timplan::machine::profile::Kind;
+use timplan::optimize::machine::{MachineAware, MachineLimits};
 use timplan::product::Product;
 
+mod machine;
 mod outputs;
 mod report;
 
@@ -79,6 +83,15 @@ pub struct Args {
     /// path not converged (its header says so).
     #[arg(long)]
     allow_unconverged: bool,
+    /// With --machine, for an analog or axis pump: the feed (mm/min) instead
+    /// of the fastest the machine and the pump allow. A valve's feed follows
+    /// from its rate.
+    #[arg(long, value_name = "MM_PER_MIN")]
+    feed: Option<f64>,
+    /// With --machine: the cycle time (s) becomes a constraint, as the
+    /// machine's other limits are.
+    #[arg(long, value_name = "SECONDS")]
+    max_cycle_time: Option<f64>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -115,6 +128,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let product = inputs::product(&args.product)?;
     // A bad profile is refused before the work, not after.
     let profile = args.machine.as_deref().map(inputs::profile).transpose()?;
+    let limits = machine_limits(&args, profile.as_ref())?;
     let out_dir = args
         .out
         .clone()
@@ -158,7 +172,16 @@ pub fn run(args: Args) -> Result<Outcome> {
 
     let started = Instant::now();
     let optimized = std::thread::scope(|scope| {
-        let work = scope.spawn(|| optimize_product(&product, &model, &config, threads, &progress));
+        let work = scope.spawn(|| {
+            optimize_product(
+                &product,
+                &model,
+                &config,
+                threads,
+                &progress,
+                profile.as_ref().map(|p| (p, limits)),
+            )
+        });
         while !work.is_finished() {
             bar.set_position(progress.evaluations() as u64);
             let best = progress.best_objective();
@@ -208,8 +231,30 @@ pub fn run(args: Args) -> Result<Outcome> {
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
 
-    // spec/hele-shaw.md: the best path checked against squeeze-flow physics.
-    let cross = super::crosscheck::Both::evaluate(&product, outputs::best_path(&optimized).0)?;
+    if args.force {
+        // No program of an earlier run may stay beside the new results.
+        for file in super::export::remove_old_programs(&out_dir)? {
+            eprintln!("  removed the earlier program {}", file.display());
+        }
+    }
+    // issue 14: with a machine, the result is the best run whose program
+    // passes every check, and its program is written.
+    let machine = match &profile {
+        Some(profile) => Some(machine::finish(
+            &product,
+            &mut optimized,
+            profile,
+            limits,
+            &out_dir,
+            args.allow_unconverged,
+        )?),
+        None => None,
+    };
+
+    // spec/hele-shaw.md: the best path checked against squeeze-flow physics
+    // (as the machine lays it, with a machine).
+    let cross =
+        super::crosscheck::Both::evaluate(&product, outputs::best_scored_path(&optimized))?;
     let run = outputs::RunInfo {
         product_file: &args.product,
         product: &product,
@@ -217,13 +262,8 @@ pub fn run(args: Args) -> Result<Outcome> {
         seconds,
         evaluations: total,
         crosscheck: Some(cross.summary()),
+        machine: machine.as_ref().map(|m| (m.json(), m.report_lines())),
     };
-    if args.force {
-        // No program of an earlier run may stay beside the new results.
-        for file in super::export::remove_old_programs(&out_dir)? {
-            eprintln!("  removed the earlier program {}", file.display());
-        }
-    }
     outputs::write_all(&out_dir, &run, &optimized, args.force)?;
     if args.json {
         let mut summary = outputs::summary_json(&run, &optimized, &out_dir);
@@ -244,20 +284,18 @@ pub fn run(args: Args) -> Result<Outcome> {
         Optimized::Split(split) => split.evaluation.metrics.converged,
     };
     let mut program_refused = false;
-    if let Some(profile) = &profile {
-        let (best, _) = outputs::best_path(&optimized);
-        match super::export::export_into(
-            &product,
-            best,
-            profile,
-            &out_dir,
-            args.quiet || args.json,
-            args.allow_unconverged,
-        )? {
-            Some(file) => eprintln!("  wrote the program {}", file.display()),
+    if let Some(m) = &machine {
+        if !args.quiet && !args.json {
+            for (run, why) in m.verdicts.iter().filter(|(_, why)| !why.is_empty()) {
+                eprintln!("  run {run}: no program: {why}");
+            }
+        }
+        match &m.program {
+            Some((file, _)) => eprintln!("  wrote the program {}", file.display()),
             None => {
                 eprintln!(
-                    "timplan: the best path's program was not written: a check failed (run timplan check for the report)"
+                    "timplan: no program was written: no run's best path is converged and passes every check of {} (see above; timplan check PRODUCT best.json --machine {} --round-corners gives the report)",
+                    m.profile, m.profile
                 );
                 program_refused = true;
             }
@@ -278,18 +316,61 @@ fn optimize_product(
     config: &RunsConfig,
     threads: Option<usize>,
     progress: &Progress,
+    machine: Option<(&Profile, MachineLimits)>,
 ) -> Result<Optimized> {
     let options = model.options;
     if product.splits.is_empty() {
-        let problem = Problem::whole(model, product.domain.width, product.domain.height);
+        let aware = machine.map(|(profile, limits)| {
+            MachineAware::new(product, profile, model.default_amount_mm3, limits)
+        });
+        let problem = Problem {
+            machine: aware.as_ref(),
+            ..Problem::whole(model, product.domain.width, product.domain.height)
+        };
         Ok(Optimized::Whole(optimize(
             &problem, config, threads, progress,
         )?))
     } else {
         Ok(Optimized::Split(Box::new(optimize_split(
-            product, options, config, threads, progress,
+            product, options, config, threads, progress, machine,
         )?)))
     }
+}
+
+/// `--feed` and `--max-cycle-time`, checked against the machine.
+fn machine_limits(args: &Args, profile: Option<&Profile>) -> Result<MachineLimits> {
+    let limits = MachineLimits {
+        feed_mm_per_min: args.feed,
+        max_cycle_time_s: args.max_cycle_time,
+    };
+    let Some(profile) = profile else {
+        if args.feed.is_some() || args.max_cycle_time.is_some() {
+            bail!("--feed and --max-cycle-time are limits of a machine; give --machine M too");
+        }
+        return Ok(limits);
+    };
+    if let Some(f) = args.feed {
+        if profile.dispenser.kind == Kind::Valve {
+            bail!(
+                "--feed {f}: {} has a valve, whose feed follows from its calibrated rate and the \
+                 bead; --feed is for analog and axis pumps",
+                profile.name
+            );
+        }
+        let max = profile.motion.max_feed_mm_per_min;
+        if !(f.is_finite() && f > 0.0 && f <= max) {
+            bail!(
+                "--feed {f}: give a feed in mm/min above 0 and at most {}'s max_feed = {max}",
+                profile.name
+            );
+        }
+    }
+    if let Some(t) = args.max_cycle_time
+        && !(t.is_finite() && t > 0.0)
+    {
+        bail!("--max-cycle-time {t}: give a positive number of seconds");
+    }
+    Ok(limits)
 }
 
 /// `dir/stem.toml` → `dir/stem.timplan`.

@@ -61,15 +61,46 @@ pub fn path(path: &Path, notes: &mut Vec<String>) -> Check {
     )
 }
 
-/// The bead (centre line ± bead_width/2) must stay on the product's
+/// Where the bead (centre line ± bead_width/2) leaves the product's
 /// domain: past its edge the material lands on the fixture. Judged on the
-/// as-run path (product coordinates).
-pub fn domain(run: &Path, product: &crate::product::Product) -> Check {
-    let half = product.process.bead_width_mm / 2.0;
+/// as-run path (product coordinates); one entry per stroke, at its worst
+/// point.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DomainOvershoot {
+    pub stroke: usize,
+    /// How far the bead's edge reaches past the domain's edge, mm.
+    pub out_mm: f64,
+    pub at: crate::geom::Point,
+    #[serde(skip)]
+    domain: [f64; 2],
+    #[serde(skip)]
+    bead_width_mm: f64,
+}
+
+impl std::fmt::Display for DomainOvershoot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "strokes[{}]: the bead reaches {:.3} mm past the domain's edge at ({:.3}, {:.3}) \
+             (domain [0, {}] × [0, {}] mm, bead width {} mm)",
+            self.stroke,
+            self.out_mm,
+            self.at[0],
+            self.at[1],
+            self.domain[0],
+            self.domain[1],
+            self.bead_width_mm
+        )
+    }
+}
+
+pub fn domain_overshoot(run: &Path, product: &crate::product::Product) -> Vec<DomainOvershoot> {
+    let bead_width_mm = product.process.bead_width_mm;
+    let half = bead_width_mm / 2.0;
     let (w, h) = (product.domain.width, product.domain.height);
     let tol = 1e-9;
-    let mut problems = Vec::new();
-    for (i, s) in run.strokes.iter().enumerate() {
+    let mut out = Vec::new();
+    for (stroke, s) in run.strokes.iter().enumerate() {
         let worst = s
             .iter()
             .map(|p| {
@@ -80,27 +111,38 @@ pub fn domain(run: &Path, product: &crate::product::Product) -> Check {
                 (out, *p)
             })
             .max_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((out, p)) = worst.filter(|(out, _)| *out > tol) {
-            problems.push(format!(
-                "strokes[{i}]: the bead reaches {out:.3} mm past the domain's edge at \
-                 ({:.3}, {:.3}) (domain [0, {w}] × [0, {h}] mm, bead width {} mm)",
-                p[0], p[1], product.process.bead_width_mm
-            ));
+        if let Some((out_mm, at)) = worst.filter(|(out, _)| *out > tol) {
+            out.push(DomainOvershoot {
+                stroke,
+                out_mm,
+                at,
+                domain: [w, h],
+                bead_width_mm,
+            });
         }
     }
+    out
+}
+
+/// The bead must stay on the product's domain.
+pub fn domain(overshoot: &[DomainOvershoot]) -> Check {
     Check::from_violations(
         "domain",
-        &problems,
+        overshoot,
         "the bead stays on the product".into(),
         "the bead leaves the product's domain".into(),
     )
 }
 
+/// Amounts that differ by more than this share of the request fail the
+/// amount check.
+pub const AMOUNT_TOLERANCE: f64 = 1e-3;
+
 /// The amount is what was asked (spec/programs.md, Dispenser kinds): bead
 /// plus dots within 0.1 % of it.
 pub fn amount(run: &super::as_run::AsRun, requested_mm3: f64) -> Check {
     let total = run.total_mm3();
-    let problems: Vec<String> = ((total - requested_mm3).abs() > 1e-3 * requested_mm3)
+    let problems: Vec<String> = ((total - requested_mm3).abs() > AMOUNT_TOLERANCE * requested_mm3)
         .then(|| {
             format!(
                 "bead {:.3} mm³ + dwells {:.3} mm³ = {total:.3} mm³, not the {requested_mm3:.3} mm³ \
@@ -295,4 +337,24 @@ pub fn self_check(result: Result<Option<Mismatch>, String>, moves: usize) -> Che
             "the importer cannot read the program".into(),
         ),
     }
+}
+
+/// `--max-cycle-time`: the cycle time within the limit.
+pub fn cycle_time(cycle: &super::cycle::CycleTime, limit_s: f64) -> Check {
+    let over: Vec<String> = (cycle.total_s > limit_s)
+        .then(|| {
+            format!(
+                "the cycle takes {:.2} s, {:.2} s over the limit of {limit_s} s",
+                cycle.total_s,
+                cycle.total_s - limit_s
+            )
+        })
+        .into_iter()
+        .collect();
+    Check::from_violations(
+        "cycle time",
+        &over,
+        format!("{:.2} s, within {limit_s} s", cycle.total_s),
+        "the cycle takes longer than --max-cycle-time".into(),
+    )
 }

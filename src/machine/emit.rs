@@ -159,6 +159,7 @@ fn build(
 ) -> Result<Emitted, EmitError> {
     let num = Numbers {
         decimals: profile.program.decimals as usize,
+        with_text,
     };
     let d = &profile.dispenser;
     let (safe_z, safe_z_text) = num.round(profile.safe_z_machine_mm());

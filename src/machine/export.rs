@@ -11,7 +11,7 @@ use super::corners::{round_corners, slow_corners};
 use super::cycle::cycle_time;
 use super::emit::{Corruption, EmitError, Emitted, emit, moves_only};
 use super::envelope::check_envelope;
-use super::feed::choose_feed;
+use super::feed::choose_feed_given;
 use super::geometry::RunStroke;
 use super::keepout::{check_keepout, taboo_zones};
 use super::plan::{PlannedMove, ProgramPlan};
@@ -41,6 +41,12 @@ pub struct ExportOptions {
     pub round_corners: bool,
     /// Further text for the program's comments (made inert).
     pub notes: Vec<String>,
+    /// `--feed`: the feed (mm/min) for kinds whose feed is free (`analog`,
+    /// `axis`); the pump's rate then follows from the bead. A valve's feed
+    /// always follows from its rate, so it is refused there.
+    pub feed_mm_per_min: Option<f64>,
+    /// `--max-cycle-time`: the cycle time (s) becomes a check.
+    pub max_cycle_time_s: Option<f64>,
     /// Tests only: a wrong number in the text, to show the self-check works.
     #[doc(hidden)]
     pub corruption: Option<Corruption>,
@@ -114,6 +120,19 @@ pub fn plan_run(
     profile: &Profile,
     opts: &ExportOptions,
 ) -> Result<RunPlan, ExportError> {
+    plan(product, path, amount_mm3, profile, opts, true)
+}
+
+/// [`plan_run`]; `text: false` leaves the program's text empty (the
+/// optimizer needs the moves and the as-run path only).
+fn plan(
+    product: &Product,
+    path: &Path,
+    amount_mm3: f64,
+    profile: &Profile,
+    opts: &ExportOptions,
+    text: bool,
+) -> Result<RunPlan, ExportError> {
     if !(amount_mm3.is_finite() && amount_mm3 > 0.0) {
         return Err(ExportError::Amount(amount_mm3));
     }
@@ -142,6 +161,7 @@ pub fn plan_run(
         profile,
         opts,
         piece_mm,
+        text,
     )?;
     let m = &profile.motion;
     let slow = slow_corners(
@@ -177,7 +197,7 @@ pub fn plan_run(
             m.min_segment_mm,
         );
         let solved = solve(
-            product, &r.strokes, lambda, amount_mm3, profile, opts, piece_mm,
+            product, &r.strokes, lambda, amount_mm3, profile, opts, piece_mm, text,
         )?;
         Ok((r, solved))
     };
@@ -211,6 +231,7 @@ fn solve(
     profile: &Profile,
     opts: &ExportOptions,
     piece_mm: f64,
+    text: bool,
 ) -> Result<(super::feed::Feed, Emitted, AsRun), ExportError> {
     let strokes: Vec<RunStroke> = run
         .iter()
@@ -219,7 +240,7 @@ fn solve(
     let mut best: Option<(f64, (super::feed::Feed, Emitted, AsRun))> = None;
     let mut previous: Option<(f64, f64)> = None;
     for _ in 0..AMOUNT_ITERATIONS {
-        let Some(feed) = choose_feed(lambda, profile) else {
+        let Some(feed) = choose_feed_given(lambda, profile, opts.feed_mm_per_min) else {
             break;
         };
         let plan = ProgramPlan {
@@ -262,6 +283,7 @@ fn solve(
     let best = best.map(|(_, b)| b);
     // The text once, for the bead chosen.
     let best = match best {
+        Some(moves) if !text => Some(moves),
         Some((feed, _, as_run)) => {
             let plan = ProgramPlan {
                 product_name: product.name.clone(),
@@ -282,6 +304,96 @@ fn solve(
     })
 }
 
+/// What the export measures on a run plan before it puts anything into
+/// words: one list per check. `export` turns it into the report's checks,
+/// the optimizer into `L_machine` ([`super::penalty`]), so that a path the
+/// optimizer calls free of machine cost passes every check the lists
+/// decide (all but the self-check, which reads the text).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measured {
+    pub domain: Vec<checks::DomainOvershoot>,
+    /// [`Feed::window_excess`](super::feed::Feed::window_excess).
+    pub rate_excess: f64,
+    /// `|laid − asked| / asked`.
+    pub amount_miss: f64,
+    pub short: Vec<super::segments::ShortSegment>,
+    pub keepout: Vec<super::keepout::KeepOutViolation>,
+    pub envelope: Vec<super::envelope::EnvelopeViolation>,
+    pub stitches: Vec<String>,
+    /// From above the first stroke to the lift after the last.
+    pub cycle: super::cycle::CycleTime,
+}
+
+/// A product on a machine: what every plan for it shares (the taboo zones
+/// as solids on the machine, the stitch points), built once, so that the
+/// optimizer can plan and measure thousands of candidates.
+pub struct Planner<'a> {
+    pub product: &'a Product,
+    pub profile: &'a Profile,
+    pub options: ExportOptions,
+    zones: Vec<super::keepout::Zone>,
+    stitches: Vec<crate::geom::Point>,
+}
+
+impl<'a> Planner<'a> {
+    pub fn new(product: &'a Product, profile: &'a Profile, options: ExportOptions) -> Self {
+        Planner {
+            product,
+            profile,
+            zones: taboo_zones(product, profile),
+            stitches: stitch_points(product),
+            options,
+        }
+    }
+
+    /// [`plan_run`] for this product and machine.
+    pub fn plan(&self, path: &Path, amount_mm3: f64) -> Result<RunPlan, ExportError> {
+        plan_run(self.product, path, amount_mm3, self.profile, &self.options)
+    }
+
+    /// [`Planner::plan`] without the program's text.
+    pub fn plan_moves(&self, path: &Path, amount_mm3: f64) -> Result<RunPlan, ExportError> {
+        plan(
+            self.product,
+            path,
+            amount_mm3,
+            self.profile,
+            &self.options,
+            false,
+        )
+    }
+
+    /// The export's checks, as numbers (steps 2–5 and 8).
+    pub fn measure(&self, plan: &RunPlan, amount_mm3: f64) -> Measured {
+        let product = self.product;
+        let profile = self.profile;
+        let canon: Vec<Canon> = plan.emitted.moves.iter().map(|m| m.canon.clone()).collect();
+        let describe = |i: usize| {
+            plan.emitted
+                .moves
+                .get(i)
+                .map_or(format!("move {i}"), |m| m.label.to_string())
+        };
+        Measured {
+            domain: checks::domain_overshoot(&plan.as_run.path, product),
+            rate_excess: plan.feed.window_excess(profile),
+            amount_miss: (plan.as_run.total_mm3() - amount_mm3).abs() / amount_mm3,
+            short: short_segments(&plan.run, profile.motion.min_segment_mm),
+            keepout: check_keepout(
+                &canon,
+                &self.zones,
+                product.process.bead_width_mm,
+                profile,
+                UNKNOWN_XY_MOVES,
+                &describe,
+            ),
+            envelope: check_envelope(&canon, &profile.envelope, UNKNOWN_XY_MOVES, &describe),
+            stitches: stitch_problems(&plan.run, &self.stitches),
+            cycle: cycle_time(&canon, profile, FIRST_TIMED_MOVE),
+        }
+    }
+}
+
 /// Turns `path` into a program for `profile`, laying `amount_mm3` over it
 /// (the caller's amount; the model's default is `A_cool × design gap ×
 /// amount_factor`, spec/model.md §2), and checks it.
@@ -292,7 +404,9 @@ pub fn export(
     profile: &Profile,
     opts: &ExportOptions,
 ) -> Result<ExportOutcome, ExportError> {
-    let plan = plan_run(product, path, amount_mm3, profile, opts)?;
+    let planner = Planner::new(product, profile, opts.clone());
+    let plan = planner.plan(path, amount_mm3)?;
+    let measured = planner.measure(&plan, amount_mm3);
     let RunPlan {
         feed,
         run,
@@ -306,7 +420,7 @@ pub fn export(
     let mut checks = Vec::new();
     let mut notes = Vec::new();
     checks.push(checks::path(path, &mut notes));
-    checks.push(checks::domain(&as_run.path, product));
+    checks.push(checks::domain(&measured.domain));
 
     // Step 2: the rate window, and the amount (bead + dots).
     checks.push(checks::rate(&feed, profile));
@@ -314,7 +428,6 @@ pub fn export(
 
     // Step 3: corners, rounded on request; stitch points stay sharp.
     let m = &profile.motion;
-    let stitches = stitch_points(product);
     checks.push(checks::corners(
         &slow,
         &unrounded,
@@ -322,34 +435,20 @@ pub fn export(
         opts.round_corners,
         m,
     ));
-    checks.push(checks::segments(&short_segments(&run, m.min_segment_mm), m));
-
-    let canon: Vec<Canon> = emitted.moves.iter().map(|m| m.canon.clone()).collect();
-    let describe = |i: usize| {
-        emitted
-            .moves
-            .get(i)
-            .map_or(format!("move {i}"), |m| m.label.to_string())
-    };
+    checks.push(checks::segments(&measured.short, m));
 
     // Step 4: keep-out and envelope, on the moves the program makes.
-    let zones = taboo_zones(product, profile);
-    let keepout = check_keepout(
-        &canon,
-        &zones,
-        product.process.bead_width_mm,
+    checks.push(checks::keepout(
+        &measured.keepout,
+        planner.zones.len(),
         profile,
-        UNKNOWN_XY_MOVES,
-        &describe,
-    );
-    checks.push(checks::keepout(&keepout, zones.len(), profile));
-    let envelope = check_envelope(&canon, &profile.envelope, UNKNOWN_XY_MOVES, &describe);
-    checks.push(checks::envelope(&envelope, &profile.envelope));
+    ));
+    checks.push(checks::envelope(&measured.envelope, &profile.envelope));
 
     // Step 5.
     checks.push(checks::stitches(
-        &stitch_problems(&run, &stitches),
-        stitches.len(),
+        &measured.stitches,
+        planner.stitches.len(),
     ));
 
     // Step 7.
@@ -359,8 +458,11 @@ pub fn export(
         n,
     ));
 
-    // Step 8.
-    let cycle = cycle_time(&canon, profile, FIRST_TIMED_MOVE);
+    // Step 8, and the cycle time as a limit when one is given.
+    let cycle = measured.cycle;
+    if let Some(limit) = opts.max_cycle_time_s {
+        checks.push(checks::cycle_time(&cycle, limit));
+    }
     let run_length_mm: f64 = run.iter().map(RunStroke::length_mm).sum();
     if let Some(note) = &profile.note {
         notes.push(format!("machine: {note}"));

@@ -15,6 +15,8 @@ pub enum FeedLimit {
     Dispenser,
     /// A `valve`'s calibrated rate: `v = rate / λ`.
     Rate,
+    /// `--feed`: the user's, for a pump whose feed is free.
+    Given,
 }
 
 /// The feed and pump rate of a program.
@@ -43,65 +45,97 @@ impl Feed {
         self.problem(profile).is_none()
     }
 
+    /// How far the feed lies outside the rate window, relative to the
+    /// bound it passes (`F/F_max − 1`, `1 − F/F_min` for a valve's feed,
+    /// `rate/rate_max − 1`, `1 − rate/rate_min` for a pump's rate, the same
+    /// for an analog setpoint against its calibration); 0 inside. The rate
+    /// check fails exactly when this exceeds [`WINDOW_SLACK`], and the
+    /// optimizer's `L_machine` takes it as the rate window's shortfall.
+    pub fn window_excess(&self, profile: &Profile) -> f64 {
+        let d = &profile.dispenser;
+        let m = &profile.motion;
+        let outside = |x: f64, lo: f64, hi: f64| {
+            let above = if hi > 0.0 { x / hi - 1.0 } else { 0.0 };
+            let below = if lo > 0.0 { 1.0 - x / lo } else { 0.0 };
+            above.max(below).max(0.0)
+        };
+        if d.kind == Kind::Valve {
+            return outside(
+                self.feed_mm_per_min,
+                m.min_feed_mm_per_min,
+                m.max_feed_mm_per_min,
+            );
+        }
+        let rate = outside(
+            self.pump_rate_mm3_per_s,
+            d.rate_min_mm3_per_s,
+            d.rate_max_mm3_per_s,
+        );
+        let setpoint = match (self.setpoint, &d.analog) {
+            (Some(q), Some(a)) => {
+                let (lo, hi) = a.setpoint_range();
+                // A setpoint range may start at 0: the shortfall below it is
+                // then measured against the range's width.
+                let width = (hi - lo).abs().max(f64::MIN_POSITIVE);
+                ((lo - q).max(q - hi) / width).max(0.0)
+            }
+            _ => 0.0,
+        };
+        rate.max(setpoint)
+    }
+
     /// What is wrong with this feed for the profile, in words that say what
     /// would fit.
     pub fn problem(&self, profile: &Profile) -> Option<String> {
         let d = &profile.dispenser;
         let m = &profile.motion;
-        let slack = 1e-9;
-        if d.kind == Kind::Valve {
-            let (lo, hi) = (m.min_feed_mm_per_min, m.max_feed_mm_per_min);
-            if self.feed_mm_per_min > hi * (1.0 + slack)
-                || self.feed_mm_per_min < lo * (1.0 - slack)
-            {
-                let bead_lo = 60.0 * d.rate_mm3_per_s / hi;
-                return Some(format!(
-                    "the valve's rate {} mm³/s lays λ = {:.4} mm³/mm only at F{:.1} mm/min, \
-                     outside min_feed..max_feed = {lo}..{hi} mm/min: a bead of at least \
-                     {bead_lo:.4} mm³/mm{} fits, or a rate of {:.3}..{:.3} mm³/s for this bead",
-                    d.rate_mm3_per_s,
-                    self.lambda_mm3_per_mm,
-                    self.feed_mm_per_min,
-                    if lo > 0.0 {
-                        format!(" and at most {:.4} mm³/mm", 60.0 * d.rate_mm3_per_s / lo)
-                    } else {
-                        String::new()
-                    },
-                    self.lambda_mm3_per_mm * lo / 60.0,
-                    self.lambda_mm3_per_mm * hi / 60.0,
-                ));
-            }
+        if self.window_excess(profile) <= WINDOW_SLACK {
             return None;
         }
-        let rate = self.pump_rate_mm3_per_s;
-        if rate < d.rate_min_mm3_per_s * (1.0 - slack)
-            || rate > d.rate_max_mm3_per_s * (1.0 + slack)
-        {
+        if d.kind == Kind::Valve {
+            let (lo, hi) = (m.min_feed_mm_per_min, m.max_feed_mm_per_min);
+            let bead_lo = 60.0 * d.rate_mm3_per_s / hi;
             return Some(format!(
-                "λ = {:.4} mm³/mm at F{} (v = {:.3} mm/s) needs {:.3} mm³/s, outside \
-                 rate_min..rate_max = {}..{} mm³/s",
+                "the valve's rate {} mm³/s lays λ = {:.4} mm³/mm only at F{:.1} mm/min, \
+                 outside min_feed..max_feed = {lo}..{hi} mm/min: a bead of at least \
+                 {bead_lo:.4} mm³/mm{} fits, or a rate of {:.3}..{:.3} mm³/s for this bead",
+                d.rate_mm3_per_s,
                 self.lambda_mm3_per_mm,
                 self.feed_mm_per_min,
-                self.speed_mm_per_s,
-                rate,
-                d.rate_min_mm3_per_s,
-                d.rate_max_mm3_per_s
+                if lo > 0.0 {
+                    format!(" and at most {:.4} mm³/mm", 60.0 * d.rate_mm3_per_s / lo)
+                } else {
+                    String::new()
+                },
+                self.lambda_mm3_per_mm * lo / 60.0,
+                self.lambda_mm3_per_mm * hi / 60.0,
             ));
         }
+        let rate = self.pump_rate_mm3_per_s;
         if let (Some(q), Some(a)) = (self.setpoint, &d.analog) {
-            let (lo, hi) = (
-                a.calibration[0][0],
-                a.calibration[a.calibration.len() - 1][0],
-            );
-            if q < lo - slack || q > hi + slack {
+            let (lo, hi) = a.setpoint_range();
+            if q < lo || q > hi {
                 return Some(format!(
                     "the setpoint {q} for {rate:.3} mm³/s is outside the calibration's {lo}..{hi}"
                 ));
             }
         }
-        None
+        Some(format!(
+            "λ = {:.4} mm³/mm at F{} (v = {:.3} mm/s) needs {:.3} mm³/s, outside \
+             rate_min..rate_max = {}..{} mm³/s",
+            self.lambda_mm3_per_mm,
+            self.feed_mm_per_min,
+            self.speed_mm_per_s,
+            rate,
+            d.rate_min_mm3_per_s,
+            d.rate_max_mm3_per_s
+        ))
     }
 }
+
+/// Relative slack of the rate window: a feed or rate this close to a bound
+/// is inside it (rounding of the printed numbers).
+pub const WINDOW_SLACK: f64 = 1e-9;
 
 /// `v` rounded down to `decimals`, exactly as the program prints it (the
 /// 1e-6 of a last digit absorbs a value landing a hair below a round one).
@@ -118,6 +152,13 @@ fn round_down(v: f64, decimals: usize) -> f64 {
 /// `λ·v` (an analog pump through the setpoint that delivers it). `None`
 /// when `lambda` is no positive number.
 pub fn choose_feed(lambda: f64, profile: &Profile) -> Option<Feed> {
+    choose_feed_given(lambda, profile, None)
+}
+
+/// [`choose_feed`], or with `given` (mm/min, `--feed`) the head runs at that
+/// feed and an analog or axis pump at `λ·v`; a valve ignores it (its feed
+/// follows from its rate; the command line refuses `--feed` there).
+pub fn choose_feed_given(lambda: f64, profile: &Profile, given: Option<f64>) -> Option<Feed> {
     if !(lambda > 0.0 && lambda.is_finite()) {
         return None;
     }
@@ -125,6 +166,8 @@ pub fn choose_feed(lambda: f64, profile: &Profile) -> Option<Feed> {
     let machine = profile.max_speed_mm_per_s();
     let (speed, limited_by) = if d.kind == Kind::Valve {
         (d.rate_mm3_per_s / lambda, FeedLimit::Rate)
+    } else if let Some(f) = given {
+        (f / 60.0, FeedLimit::Given)
     } else {
         let dispenser = d.rate_max_mm3_per_s / lambda;
         if dispenser < machine {

@@ -14,6 +14,7 @@ pub mod feed;
 pub mod geometry;
 pub mod keepout;
 pub mod locate;
+pub mod penalty;
 pub mod plan;
 mod plausible;
 pub mod profile;
@@ -24,7 +25,7 @@ pub mod segments;
 pub mod selfcheck;
 pub mod validate;
 
-pub use export::{ExportError, ExportOptions, ExportOutcome, export, write_program};
+pub use export::{ExportError, ExportOptions, ExportOutcome, Planner, export, write_program};
 pub use locate::ProfileError;
 pub use profile::Profile;
 pub use program_check::{ProgramReport, check_program, read_program};

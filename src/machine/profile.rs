@@ -202,6 +202,15 @@ impl Analog {
         interpolate(&self.calibration, setpoint, 0, 1)
     }
 
+    /// The setpoints that may be commanded: the calibration's first and
+    /// last.
+    pub fn setpoint_range(&self) -> (f64, f64) {
+        match (self.calibration.first(), self.calibration.last()) {
+            (Some(a), Some(b)) => (a[0], b[0]),
+            _ => (f64::NAN, f64::NAN),
+        }
+    }
+
     /// The setpoint that delivers `rate`.
     pub fn setpoint(&self, rate: f64) -> f64 {
         interpolate(&self.calibration, rate, 1, 0)

@@ -39,10 +39,16 @@ pub fn comment(style: CommentStyle, text: &str) -> String {
 /// Numbers as the program writes them, and as a reader gets them back.
 pub struct Numbers {
     pub decimals: usize,
+    /// `false`: only the values are wanted (the amount solve's moves, the
+    /// optimizer's plans), and `text` gives empty strings.
+    pub with_text: bool,
 }
 
 impl Numbers {
     pub fn text(&self, v: f64) -> String {
+        if !self.with_text {
+            return String::new();
+        }
         let s = format!("{:.*}", self.decimals, v);
         // "-0.0000" reads as 0 but looks like a sign error to an operator.
         if s.trim_start_matches('-')
@@ -55,14 +61,35 @@ impl Numbers {
         }
     }
 
+    /// `v` as the program prints it, read back: the nearest number of
+    /// `decimals` places, without writing the text. `k / 10^d` for the
+    /// integer `k` nearest `v·10^d` is the double nearest that decimal, as
+    /// parsing the text gives; where `v·10^d` lies within rounding of a
+    /// half, the product's own rounding could pick the wrong `k`, so the
+    /// text decides.
+    pub fn value(&self, v: f64) -> f64 {
+        let scale = 10f64.powi(self.decimals as i32);
+        let x = v * scale;
+        let frac = (x - x.trunc()).abs();
+        if !x.is_finite() || x.abs() >= 2f64.powi(30) || (frac - 0.5).abs() < 1e-6 {
+            let text = Numbers {
+                decimals: self.decimals,
+                with_text: true,
+            }
+            .text(v);
+            return text.parse().unwrap_or(v);
+        }
+        // + 0.0: "-0.0000" is printed as 0.
+        x.round() / scale + 0.0
+    }
+
     /// The value rounded as printed, and its text.
     pub fn round(&self, v: f64) -> (f64, String) {
-        let s = self.text(v);
-        (s.parse().unwrap_or(v), s)
+        (self.value(v), self.text(v))
     }
 
     pub fn point(&self, p: Point) -> Point {
-        [self.round(p[0]).0, self.round(p[1]).0]
+        [self.value(p[0]), self.value(p[1])]
     }
 }
 
@@ -135,6 +162,31 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_value_is_its_printed_text_read_back() {
+        // Halves, near-halves, negative zeros, large and tiny numbers, and a
+        // sweep of pseudo-random ones (a fixed LCG: the test is the same
+        // every time).
+        let mut cases = vec![0.5, -0.5, 2.5, 0.00005, -0.00004, 1.23455, 1.23445, 599.99995];
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        for _ in 0..20_000 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+            cases.push((u - 0.3) * 2000.0);
+            cases.push(((u * 1e5).round() + 0.5) / 1e5);
+        }
+        for decimals in 0..=6 {
+            let n = Numbers {
+                decimals,
+                with_text: true,
+            };
+            for &v in &cases {
+                let read: f64 = n.text(v).parse().unwrap();
+                assert_eq!(n.value(v).to_bits(), read.to_bits(), "{v} at {decimals} decimals");
+            }
+        }
+    }
+
+    #[test]
     fn user_text_cannot_leave_the_comment() {
         assert_eq!(inert_text("pad ) ; G0 Z-50 ("), "pad G0 Z-50");
         assert_eq!(inert_text("a\nG0 Z-50\r%"), "a G0 Z-50");
@@ -147,7 +199,10 @@ mod tests {
 
     #[test]
     fn numbers_print_without_negative_zero() {
-        let n = Numbers { decimals: 3 };
+        let n = Numbers {
+            decimals: 3,
+            with_text: true,
+        };
         assert_eq!(n.text(-0.0001), "0.000");
         assert_eq!(n.text(-0.0006), "-0.001");
         assert_eq!(n.round(12.34567), (12.346, "12.346".to_string()));

@@ -153,6 +153,7 @@ impl std::fmt::Display for ExportReport {
                 FeedLimit::Machine => "the machine's max_feed",
                 FeedLimit::Dispenser => "the dispenser's rate_max",
                 FeedLimit::Rate => "the valve's calibrated rate",
+                FeedLimit::Given => "--feed",
             }
         )?;
         writeln!(

@@ -152,7 +152,15 @@ impl InitialVoids {
         enclosed as f64 * pixel * pixel
     }
 
-    /// The capsules of radius `r` of `layout`'s segments and dots.
+    /// The capsules of radius `r` of `layout`'s segments and dots, with two
+    /// simplifications that keep the union of the capsules (so the
+    /// definition's pixels): consecutive segments running on in the same
+    /// direction are one capsule (the capsules of `a → b` and `b → c` on one
+    /// line are that of `a → c`), and a dot centred on a segment lies inside
+    /// its capsule. Both matter for the as-run path of a machine
+    /// (`optimize --machine`): its segments are cut into pieces of cell/4,
+    /// and its pre- and post-flow dots sit on the stroke's ends, which
+    /// would fail the nerve test below on every candidate.
     fn collect_pieces(&mut self, layout: &Layout, r: f64) {
         self.pieces.clear();
         for (s, &first) in layout.stroke_starts.iter().enumerate() {
@@ -162,15 +170,33 @@ impl InitialVoids {
                 .copied()
                 .unwrap_or(layout.pieces.len());
             let mut seq = 0;
+            let mut open: Option<(Point, Point)> = None;
             for piece in &layout.pieces[first..last] {
-                if piece.a != piece.b {
-                    self.pieces.push(Piece::new(piece.a, piece.b, r, s, seq));
-                    seq += 1;
+                if piece.a == piece.b {
+                    continue;
                 }
+                open = match open {
+                    Some((a, b)) if b == piece.a && runs_on(a, b, piece.b) => Some((a, piece.b)),
+                    Some((a, b)) => {
+                        self.pieces.push(Piece::new(a, b, r, s, seq));
+                        seq += 1;
+                        Some((piece.a, piece.b))
+                    }
+                    None => Some((piece.a, piece.b)),
+                };
+            }
+            if let Some((a, b)) = open {
+                self.pieces.push(Piece::new(a, b, r, s, seq));
             }
         }
+        let segments = self.pieces.len();
         for &(at, _) in &layout.dots {
-            self.pieces.push(Piece::new(at, at, r, usize::MAX, 0));
+            let inside = self.pieces[..segments]
+                .iter()
+                .any(|p| at == p.a || at == p.b || dist2_point_segment(at, p.a, p.b) == 0.0);
+            if !inside {
+                self.pieces.push(Piece::new(at, at, r, usize::MAX, 0));
+            }
         }
     }
 
@@ -321,6 +347,16 @@ fn capsule_row(
 /// within 10⁻⁶ pixel of a pixel centre. The analytic ends carry rounding
 /// errors of about 10⁻¹¹ pixel (coordinates up to metres, pixels down to
 /// micrometres): farther away, which side a centre lies on is certain.
+/// `b → c` goes on from `a → b` in the same direction: the turn at `b` is
+/// within rounding of none (the cross product within 1e-12 of the lengths'
+/// product, which only the rounding of pieces cut from one segment gives).
+fn runs_on(a: Point, b: Point, c: Point) -> bool {
+    let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+    let cross = u[0] * v[1] - u[1] * v[0];
+    let dot = u[0] * v[0] + u[1] * v[1];
+    dot > 0.0 && cross.abs() <= 1e-12 * u[0].hypot(u[1]) * v[0].hypot(v[1])
+}
+
 fn near_integer(f: f64) -> bool {
     (f - f.round()).abs() < 1e-6
 }

@@ -3,6 +3,7 @@
 
 pub mod cmaes;
 pub mod compare;
+pub mod machine;
 pub mod runs;
 pub mod search;
 pub mod split;

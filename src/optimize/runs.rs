@@ -17,9 +17,10 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use super::cmaes::{CmaesError, Restarts};
+use super::machine::{MachineAware, MachineScore};
 use super::search::{SearchSpace, SearchSpaceError};
 use crate::geom::Point;
-use crate::model::{Evaluation, Model};
+use crate::model::{Evaluation, Model, Workspace};
 use crate::path::Path;
 
 mod run;
@@ -97,6 +98,9 @@ pub struct Problem<'a> {
     pub window: [f64; 4],
     pub start: Option<Point>,
     pub end: Option<Point>,
+    /// `optimize --machine`: candidates are scored as this machine lays
+    /// them; `None`, by the model on the polyline.
+    pub machine: Option<&'a MachineAware<'a>>,
 }
 
 impl<'a> Problem<'a> {
@@ -107,6 +111,18 @@ impl<'a> Problem<'a> {
             window: [0.0, 0.0, width_mm, height_mm],
             start: None,
             end: None,
+            machine: None,
+        }
+    }
+
+    /// The model's evaluation of a candidate, as the machine lays it when
+    /// there is one.
+    pub fn evaluate(&self, path: &Path, ws: &mut Workspace) -> Option<(Evaluation, Option<MachineScore>)> {
+        match self.machine {
+            None => self.model.evaluate(path, ws).ok().map(|e| (e, None)),
+            Some(machine) => machine
+                .evaluate(self.model, path, ws)
+                .map(|(e, m)| (e, Some(m))),
         }
     }
 
@@ -141,7 +157,11 @@ pub struct BestPath {
     /// The normalised candidate.
     pub x: Vec<f64>,
     pub path: Path,
+    /// Of the path, or with a machine of its as-run path (then the
+    /// objective is `L + w_machine · L_machine`).
     pub evaluation: Evaluation,
+    /// What the machine made of the path, with `--machine`.
+    pub machine: Option<MachineScore>,
 }
 
 /// One run.
@@ -244,6 +264,29 @@ impl Runs {
             self.converged = self.runs[i].converged();
         }
         Ok(scored)
+    }
+
+    /// Selects the best objective among the runs marked in `qualified`
+    /// (ties by run index): `optimize --machine` takes only a path whose
+    /// program passes every check. Returns `false`, and leaves the
+    /// selection as it was, when no run qualifies.
+    pub fn select_qualified(&mut self, qualified: &[bool]) -> bool {
+        let best = (0..self.runs.len())
+            .filter(|&i| qualified.get(i).copied().unwrap_or(false) && self.runs[i].best.is_some())
+            .min_by(|&a, &b| {
+                self.runs[a]
+                    .best_objective()
+                    .total_cmp(&self.runs[b].best_objective())
+                    .then(a.cmp(&b))
+            });
+        match best {
+            Some(i) => {
+                self.best_run = i;
+                self.converged = self.runs[i].converged();
+                true
+            }
+            None => false,
+        }
     }
 
     /// The median over runs of each run's best objective (the quality

@@ -9,7 +9,9 @@
 //! stitch point that is one point) are checked when the product is read
 //! (`crate::product`); here they are relied on.
 
+use super::machine::{MachineAware, MachineLimits, MachineScore};
 use super::runs::{Problem, Progress, Runs, RunsConfig, RunsError, optimize};
+use crate::machine::Profile;
 use crate::geom::{Point, dist};
 use crate::model::{Evaluation, Model, ModelOptions, NotSettled};
 use crate::path::{Path, Stroke};
@@ -30,6 +32,10 @@ pub enum SplitError {
     },
     #[error("the joined path, evaluated on the whole product: {0}")]
     Joined(NotSettled),
+    #[error(
+        "the joined path cannot be planned on the machine, or its as-run squeeze does not settle"
+    )]
+    JoinedOnMachine,
 }
 
 /// One sub-area and its runs; paths in the sub-product's coordinates.
@@ -49,8 +55,11 @@ pub struct SplitResult {
     pub areas: Vec<SubArea>,
     /// One stroke through every stitch point, in product coordinates.
     pub path: Path,
-    /// The joined path on the whole product, with its default amount.
+    /// The joined path on the whole product, with its default amount (as
+    /// the machine lays it, with a machine).
     pub evaluation: Evaluation,
+    /// With a machine: what it made of the joined path.
+    pub machine: Option<MachineScore>,
 }
 
 /// Optimizes every sub-area of `product` with `config` (the same seed for
@@ -62,6 +71,7 @@ pub fn optimize_split(
     config: &RunsConfig,
     threads: Option<usize>,
     progress: &Progress,
+    machine: Option<(&Profile, MachineLimits)>,
 ) -> Result<SplitResult, SplitError> {
     if product.splits.is_empty() {
         return Err(SplitError::NotSplit);
@@ -70,12 +80,17 @@ pub fn optimize_split(
     for (index, split) in product.splits.iter().enumerate() {
         let (sub, origin) = product.sub_product(index)?;
         let model = Model::new(&sub, options);
+        // Each sub-area's stroke is planned on the machine on its own; the
+        // joined stroke is planned and checked as one below.
+        let aware = machine
+            .map(|(profile, limits)| MachineAware::new(&sub, profile, model.default_amount_mm3, limits));
         let local = |p: Point| [p[0] - origin[0], p[1] - origin[1]];
         let problem = Problem {
             model: &model,
             window: [0.0, 0.0, sub.domain.width, sub.domain.height],
             start: split.start.map(local),
             end: split.end.map(local),
+            machine: aware.as_ref(),
         };
         let runs =
             optimize(&problem, config, threads, progress).map_err(|source| SplitError::Runs {
@@ -97,11 +112,24 @@ pub fn optimize_split(
     let path = Path::from_strokes(vec![join(strokes)]);
     let whole = Model::new(product, options);
     let mut ws = whole.workspace();
-    let evaluation = whole.evaluate(&path, &mut ws).map_err(SplitError::Joined)?;
+    let (evaluation, machine) = match machine {
+        None => (
+            whole.evaluate(&path, &mut ws).map_err(SplitError::Joined)?,
+            None,
+        ),
+        Some((profile, limits)) => {
+            let aware = MachineAware::new(product, profile, whole.default_amount_mm3, limits);
+            let (e, m) = aware
+                .evaluate(&whole, &path, &mut ws)
+                .ok_or(SplitError::JoinedOnMachine)?;
+            (e, Some(m))
+        }
+    };
     Ok(SplitResult {
         areas,
         path,
         evaluation,
+        machine,
     })
 }
 

@@ -158,6 +158,10 @@ pub struct ObjectiveConfig {
     pub w_init_over: f64,
     pub w_void_bin: f64,
     pub w_void_area: f64,
+    /// The weight of `L_machine` when the optimizer scores paths as a
+    /// machine lays them (`optimize --machine`, `machine::penalty`); the
+    /// model's own `L` never reads it.
+    pub w_machine: f64,
     /// `con` or `log` (S-con).
     pub f_con: Weighting,
     /// `con` (S-con) or `lin`/`squ`/`log` (S-area).
@@ -175,6 +179,7 @@ impl Default for ObjectiveConfig {
             w_init_over: 1000.0,
             w_void_bin: 0.0,
             w_void_area: 100.0,
+            w_machine: 1000.0,
             f_con: Weighting::Log,
             f_area: Weighting::Con,
             f_init: Weighting::Log,

@@ -272,13 +272,14 @@ fn read_process(t: &Table<'_, '_>) -> Result<Process, ProductError> {
     })
 }
 
-const WEIGHT_KEYS: [&str; 6] = [
+const WEIGHT_KEYS: [&str; 7] = [
     "w_comp_cool",
     "w_comp_over",
     "w_comp_tab",
     "w_init_over",
     "w_void_bin",
     "w_void_area",
+    "w_machine",
 ];
 
 /// Spec §4: weights (finite, ≥ 0) and the three strategy choices.
@@ -302,7 +303,8 @@ fn read_objective(t: &Table<'_, '_>) -> Result<ObjectiveConfig, ProductError> {
             "w_comp_tab" => &mut config.w_comp_tab,
             "w_init_over" => &mut config.w_init_over,
             "w_void_bin" => &mut config.w_void_bin,
-            _ => &mut config.w_void_area,
+            "w_void_area" => &mut config.w_void_area,
+            _ => &mut config.w_machine,
         } = w;
     }
     let choice = |key: &str, accepted: &[Weighting], default: Weighting| {

@@ -10,6 +10,7 @@ use std::path::Path as FsPath;
 use timplan::fsio::write_atomic;
 use timplan::model::{Evaluation, MODEL_VERSION};
 use timplan::optimize::cmaes::Restarts;
+use timplan::optimize::machine::MachineScore;
 use timplan::optimize::runs::{RunResult, Runs, RunsConfig, Strategy};
 use timplan::path::Path;
 use timplan::product::Product;
@@ -25,6 +26,8 @@ pub struct RunInfo<'a> {
     /// The best path's cross-check against the Hele-Shaw model, in words
     /// (`spec/hele-shaw.md`), for the report.
     pub crosscheck: Option<String>,
+    /// `--machine`: best.json's `machine` object and the report's lines.
+    pub machine: Option<(Value, Vec<(String, String)>)>,
 }
 
 /// Writes every file of [`OUTPUT_FILES`] into `dir`, each atomically.
@@ -40,6 +43,20 @@ pub fn write_all(dir: &FsPath, run: &RunInfo, optimized: &Optimized, force: bool
     write_atomic(&dir.join(OUTPUT_FILES[2]), svg.as_bytes(), force)?;
     write_atomic(&dir.join(OUTPUT_FILES[3]), html.as_bytes(), force)?;
     Ok(())
+}
+
+/// What the machine made of the selected path, with `--machine`.
+pub fn best_machine(optimized: &Optimized) -> Option<&MachineScore> {
+    match optimized {
+        Optimized::Whole(runs) => runs.best_path().machine.as_ref(),
+        Optimized::Split(split) => split.machine.as_ref(),
+    }
+}
+
+/// The path the model scored for the selected result: the as-run path with
+/// a machine, else the path itself.
+pub fn best_scored_path(optimized: &Optimized) -> &Path {
+    best_machine(optimized).map_or_else(|| best_path(optimized).0, |m| &m.as_run)
 }
 
 /// The selected path, its metrics, and where it came from.
@@ -183,6 +200,9 @@ pub fn best_json(run: &RunInfo, optimized: &Optimized) -> Value {
         }
     }
     map.insert("config".into(), config_json(run));
+    if let Some((machine, _)) = &run.machine {
+        map.insert("machine".into(), machine.clone());
+    }
     value
 }
 
@@ -249,6 +269,9 @@ pub fn summary_json(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> V
         "seconds": run.seconds,
         "evals": run.evaluations,
     });
+    if let (Some((machine, _)), Some(map)) = (&run.machine, summary.as_object_mut()) {
+        map.insert("machine".into(), machine.clone());
+    }
     let Some(map) = summary.as_object_mut() else {
         return summary;
     };

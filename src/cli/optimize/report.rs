@@ -3,7 +3,7 @@
 //! show the model's own grids (deposit, squeezed checkpoints, voids).
 
 use super::Optimized;
-use super::outputs::{RunInfo, best_path, restarts_name, strategy_text};
+use super::outputs::{RunInfo, best_scored_path, restarts_name, strategy_text};
 use crate::cli::picture::metrics;
 use anyhow::Result;
 use timplan::model::{Evaluation, Model, ModelOptions, Workspace};
@@ -93,8 +93,8 @@ fn areas<'a>(run: &RunInfo<'a>, optimized: &'a Optimized) -> Vec<AreaRuns<'a>> {
 
 /// `best.svg` and `report.html`, as text.
 pub fn render(run: &RunInfo, optimized: &Optimized) -> Result<(String, String)> {
-    let (path, _) = best_path(optimized);
-    let best = Picture::new(run.product, path)?;
+    // With a machine, the pictures show the as-run path: what it lays.
+    let best = Picture::new(run.product, best_scored_path(optimized))?;
     let title = run.product.name.as_str();
     let svg = report::render_svg(&best.scene(title))?;
 
@@ -109,7 +109,7 @@ pub fn render(run: &RunInfo, optimized: &Optimized) -> Result<(String, String)> 
                     area.first_label + r.run,
                     r,
                     selected,
-                    Picture::new(area.product, &b.path)?,
+                    Picture::new(area.product, b.machine.as_ref().map_or(&b.path, |m| &m.as_run))?,
                 ));
             }
         }
@@ -201,6 +201,9 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
     ];
     if let Some(line) = &run.crosscheck {
         lines.push(("cross-check (Hele-Shaw model)".into(), line.clone()));
+    }
+    if let Some((_, machine)) = &run.machine {
+        lines.extend(machine.iter().cloned());
     }
     match optimized {
         Optimized::Whole(runs) => {

@@ -31,6 +31,7 @@
 
 use super::{BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, Strategy, run_seed};
 use crate::model::{Evaluation, Workspace};
+use crate::optimize::machine::MachineScore;
 use crate::optimize::cmaes::{CmaesConfig, Minimized, minimize_batch};
 use crate::optimize::search::{SearchSpace, subdivide};
 use crate::path::Path;
@@ -57,16 +58,17 @@ impl Evaluator<'_> {
     /// its path alone, whatever workspace it uses. The best path is then
     /// kept in candidate order, as one at a time would.
     fn score_all(&mut self, space: &SearchSpace, strokes: Vec<Vec<f64>>) -> Vec<f64> {
-        let model = self.problem.model;
+        let problem = self.problem;
         let spare = &self.spare;
-        let scored: Vec<(Vec<f64>, Path, Option<Evaluation>)> = strokes
+        type Scored = (Vec<f64>, Path, Option<(Evaluation, Option<MachineScore>)>);
+        let scored: Vec<Scored> = strokes
             .into_par_iter()
             .with_max_len(1)
             .map(|x| {
                 let path = space.path(&x);
                 let taken = spare.lock().ok().and_then(|mut s| s.pop());
-                let mut ws = taken.unwrap_or_else(|| model.workspace());
-                let evaluation = model.evaluate(&path, &mut ws).ok();
+                let mut ws = taken.unwrap_or_else(|| problem.model.workspace());
+                let evaluation = problem.evaluate(&path, &mut ws);
                 if let Ok(mut s) = spare.lock() {
                     s.push(ws);
                 }
@@ -75,7 +77,7 @@ impl Evaluator<'_> {
             .collect();
         let mut values = Vec::with_capacity(scored.len());
         for (x, path, evaluation) in scored {
-            let Some(evaluation) = evaluation else {
+            let Some((evaluation, machine)) = evaluation else {
                 self.not_settled += 1;
                 values.push(f64::INFINITY);
                 continue;
@@ -95,6 +97,7 @@ impl Evaluator<'_> {
                     x,
                     path,
                     evaluation,
+                    machine,
                 });
             }
             values.push(value);

@@ -75,6 +75,7 @@ impl StudyConfig {
             w_init_over: self.w_init_over,
             w_void_bin: self.w_void_bin,
             w_void_area: self.w_void_area,
+            w_machine: ObjectiveConfig::default().w_machine,
             f_con: self.f_con,
             f_area: self.f_area,
             f_init: self.f_init,

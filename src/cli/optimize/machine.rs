@@ -1,0 +1,204 @@
+//! `optimize --machine M` after the runs (issue 14, Selection): every run's
+//! best path is exported as `export` would, the result is the best objective
+//! among runs whose best path is converged and passes every check, and only
+//! its program is written. What stopped each other run goes to the console,
+//! `best.json` and the report.
+
+use super::Optimized;
+use crate::cli::export::{Checked, export_converged_with};
+use anyhow::{Context, Result};
+use serde_json::{Value, json};
+use std::path::{Path as FsPath, PathBuf};
+use timplan::machine::{Profile, write_program};
+use timplan::optimize::machine::{MachineAware, MachineLimits, MachineScore};
+use timplan::path::Path;
+use timplan::product::Product;
+
+/// What the machine made of the result.
+pub struct MachineOutcome {
+    pub profile: String,
+    pub limits: MachineLimits,
+    pub w_machine: f64,
+    /// Per run (per joined path for a split product): its index and what
+    /// stopped its best path's program, empty when it qualified.
+    pub verdicts: Vec<(usize, String)>,
+    /// The program written, and its text.
+    pub program: Option<(PathBuf, String)>,
+    /// The selected path's machine score.
+    pub score: Option<MachineScore>,
+}
+
+/// Lines of a program shown in the report's preview, at each end.
+const PREVIEW_LINES: usize = 8;
+
+impl MachineOutcome {
+    pub fn json(&self) -> Value {
+        let score = self.score.as_ref();
+        json!({
+            "profile": self.profile,
+            "program": self.program.as_ref().map(|(f, _)| f.display().to_string()),
+            "w_machine": self.w_machine,
+            "feed_given_mm_per_min": self.limits.feed_mm_per_min,
+            "max_cycle_time_s": self.limits.max_cycle_time_s,
+            "feed_mm_per_min": score.map(|s| s.feed.feed_mm_per_min),
+            "cycle_time_s": score.map(|s| s.cycle.total_s),
+            "rounded_corners": score.map(|s| s.rounded_corners),
+            "model_objective": score.map(|s| s.model_objective),
+            "l_machine": score.map(|s| s.cost.total),
+            "violations": score.map(|s| &s.cost.violations),
+            "runs": self.verdicts.iter().map(|(run, why)| json!({
+                "run": run,
+                "qualified": why.is_empty(),
+                "stopped_by": if why.is_empty() { Value::Null } else { json!(why) },
+            })).collect::<Vec<_>>(),
+        })
+    }
+
+    /// The report's summary lines.
+    pub fn report_lines(&self) -> Vec<(String, String)> {
+        let mut lines = vec![(
+            "machine".to_string(),
+            format!(
+                "{}: every candidate scored as the machine lays it (w_machine = {})",
+                self.profile, self.w_machine
+            ),
+        )];
+        if let Some(s) = &self.score {
+            lines.push((
+                "as the machine runs it".into(),
+                format!(
+                    "F{} mm/min, cycle time {:.2} s, {} corner(s) rounded, L_machine {:.6}{}",
+                    s.feed.feed_mm_per_min,
+                    s.cycle.total_s,
+                    s.rounded_corners,
+                    s.cost.total,
+                    if s.cost.is_free() {
+                        String::new()
+                    } else {
+                        format!(" ({})", s.cost.failed_checks().join(", "))
+                    }
+                ),
+            ));
+        }
+        let stopped: Vec<String> = self
+            .verdicts
+            .iter()
+            .filter(|(_, why)| !why.is_empty())
+            .map(|(run, why)| format!("run {run}: {why}"))
+            .collect();
+        lines.push((
+            "runs with a program".into(),
+            format!(
+                "{} of {}{}",
+                self.verdicts.len() - stopped.len(),
+                self.verdicts.len(),
+                if stopped.is_empty() {
+                    String::new()
+                } else {
+                    format!("; {}", stopped.join("; "))
+                }
+            ),
+        ));
+        match &self.program {
+            Some((file, text)) => {
+                let name = file
+                    .file_name()
+                    .map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into());
+                lines.push(("program".into(), format!("{name}\n{}", preview(text))));
+            }
+            None => lines.push((
+                "program".into(),
+                "not written: no run's best path is converged and passes every check".into(),
+            )),
+        }
+        lines
+    }
+}
+
+/// The first and last lines of a program, with the count left out.
+fn preview(text: &str) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    if lines.len() <= 2 * PREVIEW_LINES {
+        return lines.join("\n");
+    }
+    format!(
+        "{}\n… {} lines …\n{}",
+        lines[..PREVIEW_LINES].join("\n"),
+        lines.len() - 2 * PREVIEW_LINES,
+        lines[lines.len() - PREVIEW_LINES..].join("\n")
+    )
+}
+
+/// The program's file in the result folder: `best.<template extension>`.
+pub fn program_file(dir: &FsPath, profile: &Profile) -> PathBuf {
+    let ext = profile
+        .template
+        .path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("nc");
+    dir.join(format!("best.{ext}"))
+}
+
+/// Exports each candidate, selects, and writes the program of the
+/// selected path into `dir`.
+pub fn finish(
+    product: &Product,
+    optimized: &mut Optimized,
+    profile: &Profile,
+    limits: MachineLimits,
+    dir: &FsPath,
+    allow_unconverged: bool,
+) -> Result<MachineOutcome> {
+    let options = MachineAware::export_options(limits);
+    let check = |path: &Path| -> Result<Checked> {
+        export_converged_with(product, path, profile, options.clone(), allow_unconverged)
+    };
+    let mut verdicts = Vec::new();
+    let mut chosen: Option<Checked> = None;
+    match optimized {
+        Optimized::Whole(runs) => {
+            let mut qualified = vec![false; runs.runs.len()];
+            let mut checked: Vec<Option<Checked>> = Vec::new();
+            for r in &runs.runs {
+                let Some(best) = &r.best else {
+                    verdicts.push((r.run, "no candidate settled".to_string()));
+                    checked.push(None);
+                    continue;
+                };
+                let c = check(&best.path)?;
+                qualified[r.run] = c.passed();
+                verdicts.push((r.run, c.stopped_by()));
+                checked.push(Some(c));
+            }
+            if runs.select_qualified(&qualified) {
+                chosen = checked.swap_remove(runs.best_run);
+            }
+        }
+        Optimized::Split(split) => {
+            let c = check(&split.path)?;
+            verdicts.push((0, c.stopped_by()));
+            if c.passed() {
+                chosen = Some(c);
+            }
+        }
+    }
+    let score = super::outputs::best_machine(optimized).cloned();
+    let program = match chosen.as_ref().and_then(|c| c.program()) {
+        Some(text) => {
+            let file = program_file(dir, profile);
+            write_program(&file, text, true)
+                .with_context(|| format!("writing {}", file.display()))?;
+            Some((file, text.to_string()))
+        }
+        None => None,
+    };
+    Ok(MachineOutcome {
+        profile: profile.name.clone(),
+        limits,
+        w_machine: product.objective.w_machine,
+        verdicts,
+        program,
+        score,
+    })
+}

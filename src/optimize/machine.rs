@@ -1,0 +1,120 @@
+//! Machine-aware scoring (issue 14; `spec/programs.md`, "Dispenser kinds
+//! and the as-run path": "`optimize --machine` scores every candidate by
+//! them"): a candidate is planned as the machine will run it (feed, corners
+//! rounded where they can be, the planned speed, `λ_k` per piece, the dwell
+//! dots), the model evaluates that as-run path, and what the machine cannot
+//! do enters as `w_machine · L_machine` (`machine::penalty`).
+
+use crate::machine::export::{ExportOptions, Planner};
+use crate::machine::penalty::{MachineCost, machine_cost};
+use crate::machine::{Profile, cycle::CycleTime, feed::Feed};
+use crate::model::{Evaluation, Model, Workspace};
+use crate::path::Path;
+use crate::product::Product;
+
+/// What a machine-aware evaluation adds to the model's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MachineScore {
+    /// The model's objective `L` of the as-run path (the evaluation's
+    /// `objective` adds `w_machine · L_machine` to it).
+    pub model_objective: f64,
+    pub cost: MachineCost,
+    /// The as-run path the model scored, product coordinates.
+    pub as_run: Path,
+    pub feed: Feed,
+    pub cycle: CycleTime,
+    pub rounded_corners: usize,
+}
+
+/// A product on a machine, as the optimizer scores it.
+pub struct MachineAware<'a> {
+    planner: Planner<'a>,
+    amount_mm3: f64,
+    w_machine: f64,
+    max_cycle_time_s: Option<f64>,
+}
+
+/// What `optimize --machine` may fix beyond the profile.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MachineLimits {
+    /// `--feed`, mm/min (analog and axis kinds).
+    pub feed_mm_per_min: Option<f64>,
+    /// `--max-cycle-time`, s.
+    pub max_cycle_time_s: Option<f64>,
+}
+
+impl<'a> MachineAware<'a> {
+    /// `amount_mm3`: what every candidate lays (the model's default
+    /// amount of the product).
+    pub fn new(
+        product: &'a Product,
+        profile: &'a Profile,
+        amount_mm3: f64,
+        limits: MachineLimits,
+    ) -> Self {
+        MachineAware {
+            planner: Planner::new(product, profile, Self::export_options(limits)),
+            amount_mm3,
+            w_machine: product.objective.w_machine,
+            max_cycle_time_s: limits.max_cycle_time_s,
+        }
+    }
+
+    /// The export options the optimizer plans with, and the program is
+    /// written with: corners rounded wherever they can be.
+    pub fn export_options(limits: MachineLimits) -> ExportOptions {
+        ExportOptions {
+            round_corners: true,
+            feed_mm_per_min: limits.feed_mm_per_min,
+            max_cycle_time_s: limits.max_cycle_time_s,
+            ..ExportOptions::default()
+        }
+    }
+
+    pub fn profile(&self) -> &Profile {
+        self.planner.profile
+    }
+
+    pub fn amount_mm3(&self) -> f64 {
+        self.amount_mm3
+    }
+
+    /// The model's evaluation of `path` as the machine lays it, its
+    /// objective `L + w_machine · L_machine`; `None` when the machine
+    /// cannot plan the path at all or its squeeze does not settle.
+    pub fn evaluate(
+        &self,
+        model: &Model,
+        path: &Path,
+        ws: &mut Workspace,
+    ) -> Option<(Evaluation, MachineScore)> {
+        let plan = self.planner.plan_moves(path, self.amount_mm3).ok()?;
+        let measured = self.planner.measure(&plan, self.amount_mm3);
+        let cost = machine_cost(&plan, &measured, self.profile(), self.max_cycle_time_s);
+        let mut evaluation = model.evaluate(&plan.as_run.path, ws).ok()?;
+        let model_objective = evaluation.objective;
+        evaluation.objective = model_objective + self.w_machine * cost.total;
+        Some((
+            evaluation,
+            MachineScore {
+                model_objective,
+                cost,
+                as_run: plan.as_run.path,
+                feed: plan.feed,
+                cycle: measured.cycle,
+                rounded_corners: plan.rounded.len(),
+            },
+        ))
+    }
+}
+
+impl std::fmt::Debug for MachineAware<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MachineAware")
+            .field("machine", &self.planner.profile.name)
+            .field("amount_mm3", &self.amount_mm3)
+            .field("w_machine", &self.w_machine)
+            .field("max_cycle_time_s", &self.max_cycle_time_s)
+            .finish()
+    }
+}
