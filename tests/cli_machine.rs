@@ -334,39 +334,123 @@ fn implausible_profiles_are_refused_naming_field_value_and_range_and_write_nothi
     }
 }
 
-/// The whole chain on a shipped sample: `optimize --machine` writes the
-/// program (its one slow corner rounded by an arc no shorter than
-/// `min_segment`), and `check` on that program passes every check.
+/// The whole chain on a shipped sample (issue 14), for a valve, an analog
+/// pump and an axis pump: `optimize --machine` writes the program, `check`
+/// on that program passes every check, and reports the metrics that
+/// `best.json` gives, to 1e-6.
 #[test]
-fn optimize_with_a_machine_writes_a_program_that_check_passes() {
+fn optimize_with_a_machine_writes_a_program_that_check_passes_with_the_same_metrics() {
+    for (machine, ext) in [
+        ("linuxcnc-gantry", "ngc"),
+        ("linuxcnc-analog", "ngc"),
+        ("marlin-syringe", "gcode"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("a");
+        let o = out.to_str().unwrap();
+        let run = timplan(&[
+            "optimize",
+            "samples/a-ecu-pad.toml",
+            "--machine",
+            machine,
+            "--runs",
+            "2",
+            "--evals",
+            "300",
+            "--quiet",
+            "-o",
+            o,
+        ]);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(0), "{machine}: {err}");
+        let program = out.join(format!("best.{ext}"));
+        assert!(program.is_file(), "{machine}: no program:\n{err}");
+        let check = timplan(&[
+            "check",
+            "samples/a-ecu-pad.toml",
+            program.to_str().unwrap(),
+            "--machine",
+            machine,
+            "--json",
+        ]);
+        assert_eq!(check.status.code(), Some(0), "{machine}");
+        let checked: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+        assert_eq!(checked["passed"], true, "{machine}");
+        let best: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("best.json")).unwrap()).unwrap();
+        assert_eq!(best["machine"]["profile"], machine);
+        assert_eq!(best["machine"]["l_machine"], 0.0, "{machine}");
+        for key in ["objective", "coverage", "void", "taboo", "lost_mm3", "overflow_ratio"] {
+            let (a, b) = (
+                best["metrics"][key].as_f64().unwrap(),
+                checked["model_as_run"][key].as_f64().unwrap(),
+            );
+            assert!(
+                (a - b).abs() <= 1e-6 * a.abs().max(1e-9),
+                "{machine}: {key}: optimize {a}, check {b}"
+            );
+        }
+        assert_eq!(best["converged"], true);
+    }
+}
+
+/// `evaluate --machine M --json` on a path.json scores it as the machine
+/// lays it: `terms.machine` is `L_machine`, with its violations, and the
+/// objective adds `w_machine` times it.
+#[test]
+fn evaluate_with_a_machine_reports_the_machine_term_and_its_violations() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("a");
-    let o = out.to_str().unwrap();
+    let path = dir.path().join("hairpin.json");
+    // Out along the pad and straight back: a reversal no arc can round.
+    std::fs::write(
+        &path,
+        r#"{"strokes": [[[10.0, 20.0], [40.0, 20.0], [10.0, 20.0]]]}"#,
+    )
+    .unwrap();
+    let p = path.to_str().unwrap();
     let run = timplan(&[
-        "optimize",
+        "evaluate",
         "samples/a-ecu-pad.toml",
+        p,
         "--machine",
         "linuxcnc-gantry",
-        "--runs",
-        "2",
-        "--evals",
-        "200",
-        "--quiet",
-        "-o",
-        o,
+        "--json",
     ]);
-    let err = String::from_utf8_lossy(&run.stderr);
-    assert_ne!(run.status.code(), Some(2), "{err}");
-    let program = out.join("best.ngc");
-    assert!(program.is_file(), "no program:\n{err}");
-    let check = timplan(&[
-        "check",
-        "samples/a-ecu-pad.toml",
-        program.to_str().unwrap(),
-        "--machine",
-        "linuxcnc-gantry",
-    ]);
-    let text = String::from_utf8_lossy(&check.stdout);
-    assert_eq!(check.status.code(), Some(0), "{text}");
-    assert!(!text.contains("[FAIL]"), "{text}");
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let l = v["terms"]["machine"].as_f64().unwrap();
+    assert!((l - 1.0).abs() < 1e-9, "{v}");
+    let violations = v["machine"]["violations"].as_array().unwrap();
+    assert_eq!(violations.len(), 1, "{v}");
+    assert_eq!(violations[0]["check"], "corners");
+    let model = v["machine"]["model_objective"].as_f64().unwrap();
+    let objective = v["objective"].as_f64().unwrap();
+    assert!((objective - (model + 1000.0 * l)).abs() < 1e-9 * objective, "{v}");
+    // Without the machine the same file is scored as a polyline, with no
+    // machine term.
+    let plain = timplan(&["evaluate", "samples/a-ecu-pad.toml", p, "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+    assert!(v["terms"].get("machine").is_none(), "{v}");
+}
+
+/// `--feed` is for pumps whose feed is free; a valve's follows from its rate.
+#[test]
+fn optimize_refuses_machine_limits_it_cannot_honour() {
+    let cases: [(&[&str], &str); 3] = [
+        (&["--machine", "linuxcnc-gantry", "--feed", "600"], "valve"),
+        (&["--feed", "600"], "--machine"),
+        (&["--machine", "linuxcnc-analog", "--max-cycle-time", "0"], "positive"),
+    ];
+    for (extra, expected) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let o = dir.path().join("out");
+        let mut args = vec!["optimize", "samples/a-ecu-pad.toml", "--runs", "1", "--evals", "10", "-o"];
+        args.push(o.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let run = timplan(&args);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(expected), "{extra:?}: {err}");
+        assert!(!o.join("best.json").exists());
+    }
 }
