@@ -268,10 +268,14 @@ fn solve(
         // Keep the closest: an amount the machine cannot lay (dwells or
         // ramps alone lay more) ends at the nearest it can, and the amount
         // check says so.
-        if best.as_ref().is_none_or(|(m, _)| miss < *m) {
+        // A step that does not improve on the best is where the program's
+        // printed numbers (an axis pump's E words, an analog setpoint)
+        // cannot come closer: stop there.
+        let improved = best.as_ref().is_none_or(|(m, _)| miss < *m);
+        if improved {
             best = Some((miss, (feed, emitted, as_run)));
         }
-        if done {
+        if done || !improved {
             break;
         }
         lambda = if next.is_finite() && next > 0.0 {
