@@ -1,8 +1,10 @@
 //! `timplan optimize PRODUCT [--runs R] [--evals N] [--segments A..B]
-//! [--seed S] [--threads T] [--restarts none|ipop] [--out DIR] [--force]
-//! [--json] [--quiet]`: independent CMA-ES runs (`spec/optimizer.md`,
-//! "Runs"), or the sub-areas of a split product ("Split products"), then
-//! `best.json`, `runs.csv`, `best.svg` and `report.html` in DIR.
+//! [--seed S] [--threads T] [--restarts none|ipop] [--strokes auto|1]
+//! [--out DIR] [--force] [--json] [--quiet]`: independent CMA-ES runs
+//! (`spec/optimizer.md`, "Runs"), or the sub-areas of a split product
+//! ("Split products"), or one stroke per group of cooling regions
+//! ("Products with separate cooling regions"), then `best.json`,
+//! `runs.csv`, `best.svg` and `report.html` in DIR.
 
 use super::{Outcome, inputs};
 use anyhow::{Result, bail};
@@ -11,11 +13,12 @@ use std::time::{Duration, Instant};
 use timplan::model::warnings::Warning;
 use timplan::model::{Model, ModelOptions};
 use timplan::optimize::cmaes::Restarts;
+use timplan::optimize::groups::{Strokes, optimize_groups, separate_groups};
 use timplan::optimize::runs::{
     Problem, Progress, Runs, RunsConfig, SegmentRange, Strategy, optimize,
 };
 use timplan::optimize::split::{SplitResult, optimize_split};
-use timplan::product::Product;
+use timplan::product::{CoolingGroup, Product};
 
 mod outputs;
 mod report;
@@ -49,6 +52,12 @@ pub struct Args {
     /// one CMA-ES from the window centre.
     #[arg(long, value_enum, default_value_t = StrategyArg::CoarseToFine)]
     strategy: StrategyArg,
+    /// `auto`: one stroke per group of cooling regions (regions whose
+    /// outlines, grown by the bead width, overlap), joined by travel with
+    /// the nozzle off; `1`: one stroke over the whole domain, as in the
+    /// paper. `[[split]]` tables override the groups.
+    #[arg(long, value_enum, default_value_t = StrokesArg::Auto)]
+    strokes: StrokesArg,
     /// Output folder (default: `<product stem>.timplan` beside the product).
     #[arg(short = 'o', long, visible_alias = "output")]
     out: Option<PathBuf>,
@@ -97,12 +106,20 @@ enum RestartsArg {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum StrokesArg {
+    Auto,
+    #[value(name = "1")]
+    One,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum StrategyArg {
     CoarseToFine,
     Direct,
 }
 
-/// What was optimized: one area, or the sub-areas of a split product.
+/// What was optimized: one area, or the parts of a product (the sub-areas
+/// of a split product, or its groups of cooling regions).
 pub enum Optimized {
     Whole(Runs),
     Split(Box<SplitResult>),
@@ -151,14 +168,23 @@ pub fn run(args: Args) -> Result<Outcome> {
         ..RunsConfig::default()
     };
     let threads = args.threads.map(|t| t as usize);
-    let areas = product.splits.len().max(1);
+    let strokes = match args.strokes {
+        StrokesArg::Auto => Strokes::Auto,
+        StrokesArg::One => Strokes::One,
+    };
+    // Whether the product has separate groups at all (then best.json says
+    // which --strokes chose its path), and which are optimized.
+    let separate = separate_groups(&product, Strokes::Auto);
+    let groups = separate.as_deref().filter(|_| strokes == Strokes::Auto);
+    let areas = product.splits.len().max(groups.map_or(1, <[_]>::len));
     let total = config.runs * config.evaluations * areas;
     let progress = Progress::default();
     let bar = super::progress_bar(total as u64, "evaluations", args.quiet);
 
     let started = Instant::now();
     let optimized = std::thread::scope(|scope| {
-        let work = scope.spawn(|| optimize_product(&product, &model, &config, threads, &progress));
+        let work =
+            scope.spawn(|| optimize_product(&product, &model, groups, &config, threads, &progress));
         while !work.is_finished() {
             bar.set_position(progress.evaluations() as u64);
             let best = progress.best_objective();
@@ -176,8 +202,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     if args.select == SelectArg::Crosscheck {
         let Optimized::Whole(runs) = &mut optimized else {
             bail!(
-                "--select crosscheck is for products without splits (this one has {})",
-                areas
+                "--select crosscheck is for products optimized as one stroke (this one has {areas} parts; --strokes 1 makes one of a product with separate groups)"
             );
         };
         let hele_shaw = Model::new(
@@ -217,6 +242,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         seconds,
         evaluations: total,
         crosscheck: Some(cross.summary()),
+        strokes: separate.is_some().then_some(strokes),
     };
     if args.force {
         // No program of an earlier run may stay beside the new results.
@@ -271,15 +297,21 @@ pub fn run(args: Args) -> Result<Outcome> {
 }
 
 /// `model` is the whole product's (built once, for its warnings and the
-/// runs); a split product's sub-areas build their own.
+/// runs); a split product's sub-areas and the groups build their own.
 fn optimize_product(
     product: &Product,
     model: &Model,
+    groups: Option<&[CoolingGroup]>,
     config: &RunsConfig,
     threads: Option<usize>,
     progress: &Progress,
 ) -> Result<Optimized> {
     let options = model.options;
+    if let Some(groups) = groups {
+        return Ok(Optimized::Split(Box::new(optimize_groups(
+            product, groups, options, config, threads, progress,
+        )?)));
+    }
     if product.splits.is_empty() {
         let problem = Problem::whole(model, product.domain.width, product.domain.height);
         Ok(Optimized::Whole(optimize(

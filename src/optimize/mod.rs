@@ -1,8 +1,10 @@
 //! Optimization (`spec/optimizer.md`): our own CMA-ES, and the runs, split
-//! products, studies and the expert comparison built on it.
+//! products, one stroke per group of cooling regions, studies and the
+//! expert comparison built on it.
 
 pub mod cmaes;
 pub mod compare;
+pub mod groups;
 pub mod runs;
 pub mod search;
 pub mod split;

@@ -5,6 +5,11 @@
 //! evaluated on the whole product with the whole product's amount (so `λ`
 //! is recomputed for the joined length).
 //!
+//! A product whose cooling surface falls into separate groups is optimized
+//! in parts the same way (`super::groups`), only joined differently; the
+//! parts, their runs and the result ([`SubArea`], [`SplitResult`]) are this
+//! module's for both.
+//!
 //! The rules of the `[[split]]` tables (windows that do not overlap, a
 //! stitch point that is one point) are checked when the product is read
 //! (`crate::product`); here they are relied on.
@@ -13,18 +18,19 @@ use super::runs::{Problem, Progress, Runs, RunsConfig, RunsError, optimize};
 use crate::geom::{Point, dist};
 use crate::model::{Evaluation, Model, ModelOptions, NotSettled};
 use crate::path::{Path, Stroke};
-use crate::product::{Product, ProductError, STITCH_TOL_MM, Split};
+use crate::product::{CoolingGroup, Product, ProductError, STITCH_TOL_MM, Split};
 
-/// Why a split product could not be optimized.
+/// Why a product could not be optimized in parts.
 #[derive(Debug, thiserror::Error)]
 pub enum SplitError {
     #[error("the product has no [[split]] tables; optimize it as one area")]
     NotSplit,
     #[error(transparent)]
     Product(#[from] ProductError),
-    #[error("split[{area}]: {source}")]
+    /// `part` is `split[i]` or `group[i]`.
+    #[error("{part}: {source}")]
     Runs {
-        area: usize,
+        part: String,
         #[source]
         source: RunsError,
     },
@@ -32,25 +38,61 @@ pub enum SplitError {
     Joined(NotSettled),
 }
 
-/// One sub-area and its runs; paths in the sub-product's coordinates.
+/// One part of the product optimized on its own (a sub-area, or a group
+/// of cooling regions: `super::groups`) and its runs; paths in the part's
+/// own coordinates.
 #[derive(Debug, Clone)]
 pub struct SubArea {
     pub index: usize,
     pub product: Product,
+    /// The window in product coordinates.
+    pub window: [f64; 4],
     /// The window's lower-left corner in product coordinates: a sub-product
     /// point plus `origin` is a product point.
     pub origin: Point,
     pub runs: Runs,
 }
 
-/// The sub-areas and their joined path.
+/// How the parts' best paths became one path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Joined {
+    /// One stroke through the stitch points (`[[split]]` tables).
+    Stitched,
+    /// One stroke per group, in a travel order, the nozzle off between them
+    /// (`super::groups`).
+    Travel,
+}
+
+/// The parts and their joined path.
 #[derive(Debug, Clone)]
 pub struct SplitResult {
     pub areas: Vec<SubArea>,
-    /// One stroke through every stitch point, in product coordinates.
+    pub joined: Joined,
+    /// With [`Joined::Travel`], the group of each part (in part order);
+    /// empty for a split product.
+    pub groups: Vec<CoolingGroup>,
+    /// In product coordinates: one stroke through every stitch point, or
+    /// one stroke per group in travel order.
     pub path: Path,
     /// The joined path on the whole product, with its default amount.
     pub evaluation: Evaluation,
+}
+
+impl Joined {
+    /// What the parts are called: `split` or `group`.
+    pub fn table(self) -> &'static str {
+        match self {
+            Joined::Stitched => "split",
+            Joined::Travel => "group",
+        }
+    }
+}
+
+impl SplitResult {
+    /// How outputs name part `i`: `split[i]` or `group[i]`.
+    pub fn label(&self, i: usize) -> String {
+        format!("{}[{i}]", self.joined.table())
+    }
 }
 
 /// Optimizes every sub-area of `product` with `config` (the same seed for
@@ -69,25 +111,17 @@ pub fn optimize_split(
     let mut areas = Vec::with_capacity(product.splits.len());
     for (index, split) in product.splits.iter().enumerate() {
         let (sub, origin) = product.sub_product(index)?;
-        let model = Model::new(&sub, options);
         let local = |p: Point| [p[0] - origin[0], p[1] - origin[1]];
-        let problem = Problem {
-            model: &model,
-            window: [0.0, 0.0, sub.domain.width, sub.domain.height],
-            start: split.start.map(local),
-            end: split.end.map(local),
-        };
-        let runs =
-            optimize(&problem, config, threads, progress).map_err(|source| SplitError::Runs {
-                area: index,
-                source,
-            })?;
-        areas.push(SubArea {
-            index,
-            product: sub,
-            origin,
-            runs,
-        });
+        let fixed = (split.start.map(local), split.end.map(local));
+        areas.push(optimize_area(
+            (index, Joined::Stitched),
+            (sub, origin, split.window),
+            fixed,
+            options,
+            config,
+            threads,
+            progress,
+        )?);
     }
     let strokes: Vec<Stroke> = areas
         .iter()
@@ -95,14 +129,57 @@ pub fn optimize_split(
         .map(|(area, split)| to_product(area, split))
         .collect();
     let path = Path::from_strokes(vec![join(strokes)]);
-    let whole = Model::new(product, options);
-    let mut ws = whole.workspace();
-    let evaluation = whole.evaluate(&path, &mut ws).map_err(SplitError::Joined)?;
+    let evaluation = evaluate_whole(product, options, &path)?;
     Ok(SplitResult {
         areas,
+        joined: Joined::Stitched,
+        groups: Vec::new(),
         path,
         evaluation,
     })
+}
+
+/// One part `(product, origin, window)` optimized as a product of its own,
+/// with its fixed `(start, end)` in the part's coordinates.
+pub(super) fn optimize_area(
+    (index, joined): (usize, Joined),
+    (product, origin, window): (Product, Point, [f64; 4]),
+    (start, end): (Option<Point>, Option<Point>),
+    options: ModelOptions,
+    config: &RunsConfig,
+    threads: Option<usize>,
+    progress: &Progress,
+) -> Result<SubArea, SplitError> {
+    let model = Model::new(&product, options);
+    let problem = Problem {
+        model: &model,
+        window: [0.0, 0.0, product.domain.width, product.domain.height],
+        start,
+        end,
+    };
+    let runs =
+        optimize(&problem, config, threads, progress).map_err(|source| SplitError::Runs {
+            part: format!("{}[{index}]", joined.table()),
+            source,
+        })?;
+    Ok(SubArea {
+        index,
+        product,
+        window,
+        origin,
+        runs,
+    })
+}
+
+/// The joined path on the whole product, with the whole product's amount.
+pub(super) fn evaluate_whole(
+    product: &Product,
+    options: ModelOptions,
+    path: &Path,
+) -> Result<Evaluation, SplitError> {
+    let whole = Model::new(product, options);
+    let mut ws = whole.workspace();
+    whole.evaluate(path, &mut ws).map_err(SplitError::Joined)
 }
 
 /// The best sub-path of `area` in product coordinates. Its fixed points are

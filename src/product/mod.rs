@@ -4,6 +4,7 @@
 
 pub mod drawing;
 mod geometry;
+mod groups;
 mod parse;
 pub mod raster;
 mod region_cover;
@@ -15,6 +16,7 @@ mod toml_read;
 mod toml_write;
 
 pub use geometry::CIRCLE_VERTICES;
+pub use groups::CoolingGroup;
 pub use parse::{MAX_GRID_CELLS, ProductError};
 pub use raster::{Grid, Masks};
 pub use region_cover::{RegionCoverage, RegionMasks};

@@ -10,7 +10,7 @@ use geo::{Area, BooleanOps};
 use super::geometry::{
     AREA_REL_TOL, from_line_string, perimeter_mm, rect_polygon, rounding_area_mm2,
 };
-use super::{Domain, Product, ProductError, Region, Split};
+use super::{CoolingGroup, Domain, Product, ProductError, Region, Split};
 use crate::geom::{Point, dist, ring_signed_area};
 
 /// How far apart `end` of one sub-area and `start` of the next may be and
@@ -248,15 +248,9 @@ impl Product {
                 ),
             });
         };
-        let origin = [window[0], window[1]];
-        let clip = |regions: &[Region]| -> Vec<Region> {
-            clipped_regions(regions, window)
-                .into_iter()
-                .map(|r| shifted(r, origin))
-                .collect()
-        };
-        let cooling = clip(&self.cooling);
-        if cooling.is_empty() {
+        let (product, origin) =
+            self.windowed(window, &self.cooling, format!("{} split[{i}]", self.name));
+        if product.cooling.is_empty() {
             return Err(ProductError::Invalid {
                 file: self.name.clone(),
                 message: format!(
@@ -265,19 +259,53 @@ impl Product {
                 ),
             });
         }
+        Ok((product, origin))
+    }
+
+    /// A group of cooling regions as a product of its own (`spec/optimizer.md`,
+    /// "Products with separate cooling regions"), as a sub-area is: the
+    /// group's window is the domain, and only the group's own regions are
+    /// cooling surface, so that its amount is its own area × the design gap
+    /// (another group's pad inside the window is overflow area here, which
+    /// keeps the stroke off it). Returns the window's lower-left corner, as
+    /// [`Product::sub_product`] does.
+    pub fn group_product(&self, index: usize, group: &CoolingGroup) -> (Product, Point) {
+        let cooling: Vec<Region> = group
+            .regions
+            .iter()
+            .map(|&i| self.cooling[i].clone())
+            .collect();
+        self.windowed(
+            group.window,
+            &cooling,
+            format!("{} group[{index}]", self.name),
+        )
+    }
+
+    /// `cooling` and the taboo zones clipped to `window`, shifted so that
+    /// its lower-left corner is the origin, with the whole product's cell,
+    /// process and objective, and no splits.
+    fn windowed(&self, window: [f64; 4], cooling: &[Region], name: String) -> (Product, Point) {
+        let origin = [window[0], window[1]];
+        let clip = |regions: &[Region]| -> Vec<Region> {
+            clipped_regions(regions, window)
+                .into_iter()
+                .map(|r| shifted(r, origin))
+                .collect()
+        };
         let product = Product {
-            name: format!("{} split[{i}]", self.name),
+            name,
             domain: Domain {
                 width: window[2] - window[0],
                 height: window[3] - window[1],
                 cell: self.domain.cell,
             },
             process: self.process,
-            cooling,
+            cooling: clip(cooling),
             taboo: clip(&self.taboo),
             objective: self.objective,
             splits: Vec::new(),
         };
-        Ok((product, origin))
+        (product, origin)
     }
 }

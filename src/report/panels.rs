@@ -177,7 +177,8 @@ fn line_style(line: Polyline, colour: Rgb, width_mm: f64) -> Polyline {
 }
 
 /// The bead (stroke width = bead width, round caps and joins) over a thin
-/// darker rim, the centre line, arrows, markers and dots.
+/// darker rim, the travel between strokes dashed, the centre line, arrows,
+/// markers and dots.
 pub fn bead(
     strokes: &[Vec<Point>],
     dots: &[crate::path::Dot],
@@ -217,9 +218,35 @@ pub fn bead(
     {
         discs = discs.add(circle(d.at, bead_mm / 2.0));
     }
-    g = g.add(rim).add(body).add(discs).add(centre);
+    g = g.add(rim).add(body).add(discs);
+    if strokes.len() > 1 {
+        g = g.add(travel(&strokes, frame));
+    }
+    g = g.add(centre);
     g = g.add(arrows(&strokes, frame));
     g.add(markers(&strokes, frame))
+}
+
+/// The travel between strokes, nozzle off (`spec/optimizer.md`, "Products
+/// with separate cooling regions"): a thin dashed line from each stroke's
+/// end to the next one's start, the way the head moves.
+fn travel(strokes: &[Vec<Point>], frame: &Frame) -> Group {
+    let px = frame.mm_per_px();
+    let mut g = Group::new()
+        .set("class", "travel")
+        .set("fill", "none")
+        .set("stroke", PATH_INK.hex())
+        .set("stroke-width", mm(1.0 * px))
+        .set(
+            "stroke-dasharray",
+            format!("{} {}", mm(4.0 * px), mm(3.0 * px)),
+        );
+    for w in strokes.windows(2) {
+        if let (Some(&from), Some(&to)) = (w[0].last(), w[1].first()) {
+            g = g.add(Polyline::new().set("points", points_attr(&[from, to])));
+        }
+    }
+    g
 }
 
 fn circle(at: Point, r_mm: f64) -> Circle {

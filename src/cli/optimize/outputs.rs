@@ -10,7 +10,9 @@ use std::path::Path as FsPath;
 use timplan::fsio::write_atomic;
 use timplan::model::{Evaluation, MODEL_VERSION};
 use timplan::optimize::cmaes::Restarts;
+use timplan::optimize::groups::{Strokes, travel_mm};
 use timplan::optimize::runs::{RunResult, Runs, RunsConfig, Strategy};
+use timplan::optimize::split::Joined;
 use timplan::path::Path;
 use timplan::product::Product;
 
@@ -25,6 +27,9 @@ pub struct RunInfo<'a> {
     /// The best path's cross-check against the Hele-Shaw model, in words
     /// (`spec/hele-shaw.md`), for the report.
     pub crosscheck: Option<String>,
+    /// `--strokes`, when the product has separate groups of cooling regions
+    /// (else it chose nothing, and the outputs do not name it).
+    pub strokes: Option<Strokes>,
 }
 
 /// Writes every file of [`OUTPUT_FILES`] into `dir`, each atomically.
@@ -78,7 +83,7 @@ pub fn strategy_text(s: Strategy) -> String {
 
 fn config_json(run: &RunInfo) -> Value {
     let c = run.config;
-    json!({
+    let mut config = json!({
         "runs": c.runs,
         "evals": c.evaluations,
         "segments": c.segments.to_string(),
@@ -87,7 +92,11 @@ fn config_json(run: &RunInfo) -> Value {
         "strategy": strategy_text(c.strategy),
         "population": c.population,
         "sigma0": c.sigma0,
-    })
+    });
+    if let (Some(strokes), Some(map)) = (run.strokes, config.as_object_mut()) {
+        map.insert("strokes".into(), json!(strokes.name()));
+    }
+    config
 }
 
 /// A run without its path and history.
@@ -132,8 +141,8 @@ fn finite_or_null(x: f64) -> Value {
     if x.is_finite() { json!(x) } else { Value::Null }
 }
 
-/// Per sub-area: its window, the selected run and its metrics on the
-/// sub-area, and its sub-path in product coordinates.
+/// Per sub-area (or group): its window (a sub-area's fixed points, a
+/// group's cooling regions), the selected run and its metrics on the part.
 fn areas_json(optimized: &Optimized, product: &Product) -> Option<Value> {
     let Optimized::Split(split) = optimized else {
         return None;
@@ -141,19 +150,35 @@ fn areas_json(optimized: &Optimized, product: &Product) -> Option<Value> {
     let areas = split
         .areas
         .iter()
-        .zip(&product.splits)
-        .map(|(area, s)| {
+        .map(|area| {
             let best = area.runs.best();
-            json!({
-                "area": area.index,
-                "window": s.window,
-                "start": s.start,
-                "end": s.end,
+            let mut entry = json!({
+                "window": area.window,
                 "converged": area.runs.converged,
                 "run": run_json(best),
                 "metrics": evaluation_json(&area.runs.best_path().evaluation),
                 "median_best_objective": area.runs.median_best_objective(),
-            })
+            });
+            if let Some(map) = entry.as_object_mut() {
+                match split.joined {
+                    Joined::Stitched => {
+                        let s = &product.splits[area.index];
+                        map.insert("area".into(), json!(area.index));
+                        map.insert("start".into(), json!(s.start));
+                        map.insert("end".into(), json!(s.end));
+                    }
+                    Joined::Travel => {
+                        let names: Vec<String> = split.groups[area.index]
+                            .regions
+                            .iter()
+                            .map(|&i| product.cooling[i].display_name())
+                            .collect();
+                        map.insert("group".into(), json!(area.index));
+                        map.insert("cooling".into(), json!(names));
+                    }
+                }
+            }
+            entry
         })
         .collect();
     Some(Value::Array(areas))
@@ -175,11 +200,14 @@ pub fn best_json(run: &RunInfo, optimized: &Optimized) -> Value {
         Optimized::Whole(runs) => {
             map.insert("run".into(), run_json(runs.best()));
         }
-        Optimized::Split(_) => {
+        Optimized::Split(split) => {
             map.insert(
                 "areas".into(),
                 areas_json(optimized, run.product).unwrap_or(Value::Null),
             );
+            if split.joined == Joined::Travel {
+                map.insert("travel_mm".into(), json!(travel_mm(&path.strokes)));
+            }
         }
     }
     map.insert("config".into(), config_json(run));
@@ -199,10 +227,11 @@ fn each_area(optimized: &Optimized) -> Vec<(Option<usize>, &Runs)> {
 
 /// `runs.csv`: one row per run (per sub-area and run for a split product).
 pub fn runs_csv(optimized: &Optimized) -> String {
-    let split = matches!(optimized, Optimized::Split(_));
     let mut out = String::new();
-    if split {
-        out += "area,";
+    match optimized {
+        Optimized::Split(split) if split.joined == Joined::Travel => out += "group,",
+        Optimized::Split(_) => out += "area,",
+        Optimized::Whole(_) => {}
     }
     out += "run,seed,segments,evaluations,best_objective,coverage,overflow_ratio,void,taboo,converged,not_settled,restarts\n";
     for (area, runs) in each_area(optimized) {
@@ -304,7 +333,10 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
     for (area, runs) in each_area(optimized) {
         let best = runs.best();
         let converged = runs.runs.iter().filter(|r| r.converged()).count();
-        let label = area.map_or_else(String::new, |a| format!("split[{a}]: "));
+        let label = match optimized {
+            Optimized::Split(split) => area.map_or_else(String::new, |a| split.label(a) + ": "),
+            Optimized::Whole(_) => String::new(),
+        };
         let _ = writeln!(
             out,
             "  {label}best run {} (K = {}), objective {}; median of the runs' bests {}; {converged}/{} runs converged",
@@ -315,12 +347,25 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
             runs.runs.len()
         );
     }
-    if matches!(optimized, Optimized::Split(_)) {
-        let _ = writeln!(
-            out,
-            "  joined path on the whole product: objective {}",
-            fixed(evaluation.objective, 6)
-        );
+    match optimized {
+        Optimized::Split(split) if split.joined == Joined::Travel => {
+            let path = &split.path;
+            let _ = writeln!(
+                out,
+                "  {} strokes, one per group, joined by {} mm of travel with the nozzle off; on the whole product: objective {}",
+                path.strokes.len(),
+                fixed(travel_mm(&path.strokes), 1),
+                fixed(evaluation.objective, 6)
+            );
+        }
+        Optimized::Split(_) => {
+            let _ = writeln!(
+                out,
+                "  joined path on the whole product: objective {}",
+                fixed(evaluation.objective, 6)
+            );
+        }
+        Optimized::Whole(_) => {}
     }
     let overflow = m
         .overflow_ratio

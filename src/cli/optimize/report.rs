@@ -7,7 +7,9 @@ use super::outputs::{RunInfo, best_path, restarts_name, strategy_text};
 use crate::cli::picture::metrics;
 use anyhow::Result;
 use timplan::model::{Evaluation, Model, ModelOptions, Workspace};
+use timplan::optimize::groups::travel_mm;
 use timplan::optimize::runs::{RunResult, Runs};
+use timplan::optimize::split::Joined;
 use timplan::path::Path;
 use timplan::product::Product;
 use timplan::report::{self, CheckpointView, ReportPage, RunEntry, Scene};
@@ -215,11 +217,11 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
             ));
         }
         Optimized::Split(split) => {
-            for (area, s) in split.areas.iter().zip(&run.product.splits) {
+            for area in &split.areas {
                 let e = &area.runs.best_path().evaluation;
                 let first = area.index * area.runs.runs.len();
                 lines.push((
-                    format!("split[{}] {:?}", area.index, s.window),
+                    format!("{} {:?}", split.label(area.index), area.window),
                     format!(
                         "runs {}–{}; best run {}: objective {:.6}, coverage {:.2} %, converged {}",
                         first,
@@ -231,9 +233,18 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
                     ),
                 ));
             }
+            let joined = match split.joined {
+                Joined::Stitched => "the joined path".to_string(),
+                Joined::Travel => format!(
+                    "{} strokes, one per group, joined by {:.1} mm of travel with the nozzle off \
+                     (dashed)",
+                    split.path.strokes.len(),
+                    travel_mm(&split.path.strokes)
+                ),
+            };
             lines.push((
                 "whole product".into(),
-                "the joined path, evaluated with the whole product's amount (shown above)".into(),
+                format!("{joined}, evaluated with the whole product's amount (shown above)"),
             ));
         }
     }
