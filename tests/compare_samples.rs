@@ -12,13 +12,15 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 /// `A0 = A_cool · h_design` of each sample product (its cooling area from
 /// its `samples/*.toml` times its widest gap).
-const NOMINAL_MM3: [(&str, f64); 5] = [
+const NOMINAL_MM3: [(&str, f64); 6] = [
     ("a-ecu-pad", 36.0 * 24.0 * 0.4),
     ("b-power-module", 40.0 * 40.0 * 0.5),
     // 40 × 16 bottom leg without its 10 × 6 notch, and the 16 × 24 upright.
     ("c-l-shape", (40.0 * 16.0 - 10.0 * 6.0 + 16.0 * 24.0) * 0.5),
     ("d-inverter-strip", 90.0 * 12.0 * 0.6),
     ("e-split", 70.0 * 40.0 * 0.5),
+    // Two DBC pads of 36 × 40.
+    ("g-igbt-two-pads", 2.0 * 36.0 * 40.0 * 0.5),
 ];
 
 const PATTERNS: [&str; 4] = ["serpentine", "x", "lines", "dots"];

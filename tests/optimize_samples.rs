@@ -2,7 +2,7 @@
 //! defaults of `timplan optimize` (16 runs × 1 000 evaluations, K = 5..10,
 //! seed 0), gives a converged path (`spec/model.md §5`: coverage ≥ 0.80,
 //! taboo ≤ 0.01, voids ≤ 0.05); the split sample's path is one stroke
-//! through its stitch point.
+//! through its stitch point, the two-pad sample's one stroke per pad.
 //!
 //! 16 000 evaluations per sample: run on purpose, in release,
 //! `cargo test --release --test optimize_samples -- --ignored`.
@@ -82,4 +82,24 @@ fn split_sample_gives_one_converged_stroke_through_the_stitch_point() {
         1
     );
     assert_eq!(summary["areas"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+#[ignore = "2 × 16 000 evaluations: run with --ignored, in release"]
+fn two_pad_sample_gives_a_converged_stroke_per_pad() {
+    let summary = optimize_sample("g-igbt-two-pads.toml");
+    assert_converged("g-igbt-two-pads.toml", &summary);
+    assert_eq!(summary["path"]["strokes"].as_array().unwrap().len(), 2);
+    let areas = summary["areas"].as_array().unwrap();
+    assert_eq!(areas.len(), 2);
+    for area in areas {
+        let runs = area["runs"].as_array().unwrap();
+        let converged = runs.iter().filter(|r| r["converged"] == true).count();
+        assert!(
+            10 * converged >= 9 * runs.len(),
+            "group {}: {converged} of {} runs converged",
+            area["group"],
+            runs.len()
+        );
+    }
 }

@@ -157,6 +157,7 @@ fn render_of_every_sample_with_and_without_a_path_fits_its_text() {
         "c-l-shape",
         "d-inverter-strip",
         "e-split",
+        "g-igbt-two-pads",
     ] {
         let product = sample(&format!("{name}.toml"));
         let bare = dir.path().join(format!("{name}.svg"));

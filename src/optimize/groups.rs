@@ -8,8 +8,11 @@
 //! exactly as a sub-area of a split product is (`super::split`); the best
 //! strokes are then put in the order and directions that make the rapids
 //! between them shortest, with the nozzle off in between, and the whole
-//! path is evaluated on the whole product with the whole product's amount
-//! (so `λ = amount / L` over all strokes: the program lays one `λ`).
+//! path is evaluated on the whole product with the whole product's amount.
+//! Each stroke keeps its group's own amount (its own `λ`, the feed set per
+//! stroke): one `λ = amount / L` over all strokes would give each group an
+//! amount in proportion to its stroke's length, not to its area, and the
+//! groups were optimized for their areas.
 //!
 //! A product with one group, or with `[[split]]` tables (which override the
 //! groups), or `--strokes 1`, is optimized as before: [`separate_groups`]
@@ -17,8 +20,8 @@
 
 use super::runs::{Progress, RunsConfig};
 use super::split::{Joined, SplitError, SplitResult, evaluate_whole, optimize_area};
-use crate::geom::{Point, dist};
-use crate::model::ModelOptions;
+use crate::geom::{Point, dist, polyline_length};
+use crate::model::{Model, ModelOptions};
 use crate::path::{Path, Stroke};
 use crate::product::{CoolingGroup, Product};
 
@@ -88,8 +91,33 @@ pub fn optimize_groups(
                 .collect()
         })
         .collect();
-    let path = Path::from_strokes(travel_order(strokes));
-    let evaluation = evaluate_whole(product, options, &path)?;
+    // Each stroke lays its group's own amount, scaled so that the strokes
+    // lay the whole product's amount together (the groups' masks are cut
+    // from other windows than the whole one's, so the sum may differ by a
+    // rounding). One λ over strokes of groups whose lengths do not follow
+    // their areas would starve one group and flood another.
+    let whole = Model::new(product, options);
+    let own: Vec<f64> = areas
+        .iter()
+        .map(|a| a.runs.best_path().evaluation.metrics.amount_mm3)
+        .collect();
+    let scale = whole.default_amount_mm3 / own.iter().sum::<f64>();
+    let mut ordered = Vec::with_capacity(strokes.len());
+    let mut lambdas = Vec::with_capacity(strokes.len());
+    for (i, forward) in travel_order(&strokes) {
+        let mut stroke = strokes[i].clone();
+        if !forward {
+            stroke.reverse();
+        }
+        let lambda = own[i] * scale / polyline_length(&stroke);
+        lambdas.push(vec![lambda; stroke.len() - 1]);
+        ordered.push(stroke);
+    }
+    let path = Path {
+        lambda_mm3_per_mm: Some(lambdas),
+        ..Path::from_strokes(ordered)
+    };
+    let evaluation = evaluate_whole(&whole, &path)?;
     Ok(SplitResult {
         areas,
         joined: Joined::Travel,
@@ -112,21 +140,26 @@ pub fn travel_mm(strokes: &[Stroke]) -> f64 {
 /// directions: `2^n · (2n)²` steps, 2.4 M at 12); more, greedily.
 const EXACT_UP_TO: usize = 12;
 
-/// `strokes` in the order and directions that make [`travel_mm`] least.
+/// A stroke's place in the travel order: its index, and whether it is
+/// laid as given (`true`) or backwards.
+pub type Visit = (usize, bool);
+
+/// The order and directions of `strokes` that make [`travel_mm`] least.
 /// Any stroke may be laid backwards (the model lays a stroke the same both
 /// ways). Of two orders with the same travel the first found is kept, and
 /// the order is turned round (which keeps its travel) when it would end on
 /// a lower stroke index than it starts from, so that the first group tends
-/// to come first. Deterministic: no randomness, fixed loop order.
-pub fn travel_order(strokes: Vec<Stroke>) -> Vec<Stroke> {
+/// to come first. Deterministic: no randomness, fixed loop order. Strokes
+/// need at least one point each.
+pub fn travel_order(strokes: &[Stroke]) -> Vec<Visit> {
     let n = strokes.len();
-    if n < 2 || strokes.iter().any(|s| s.is_empty()) {
-        return strokes;
+    if n < 2 {
+        return (0..n).map(|i| (i, true)).collect();
     }
     let ends: Vec<[Point; 2]> = strokes.iter().map(|s| [s[0], s[s.len() - 1]]).collect();
-    // A visit is (stroke, forward?): it starts at ends[i][0] when forward.
-    let start = |(i, fwd): (usize, bool)| ends[i][usize::from(!fwd)];
-    let end = |(i, fwd): (usize, bool)| ends[i][usize::from(fwd)];
+    // A visit starts at ends[i][0] when forward.
+    let start = |(i, fwd): Visit| ends[i][usize::from(!fwd)];
+    let end = |(i, fwd): Visit| ends[i][usize::from(fwd)];
     let mut visits = if n <= EXACT_UP_TO {
         held_karp(n, &|a, b| dist(end(a), start(b)))
     } else {
@@ -136,20 +169,8 @@ pub fn travel_order(strokes: Vec<Stroke>) -> Vec<Stroke> {
         visits.reverse();
         visits.iter_mut().for_each(|v| v.1 = !v.1);
     }
-    let mut strokes: Vec<Option<Stroke>> = strokes.into_iter().map(Some).collect();
     visits
-        .into_iter()
-        .map(|(i, fwd)| {
-            let mut s = strokes[i].take().expect("each stroke is visited once");
-            if !fwd {
-                s.reverse();
-            }
-            s
-        })
-        .collect()
 }
-
-type Visit = (usize, bool);
 
 /// The shortest open tour over `n` strokes, each visited once in either
 /// direction, `travel(a, b)` the rapid from visit `a` to visit `b`.
@@ -227,6 +248,19 @@ fn nearest_next(n: usize, travel: &dyn Fn(Visit, Visit) -> f64) -> Vec<Visit> {
 mod tests {
     use super::*;
 
+    fn ordered(strokes: &[Stroke]) -> Vec<Stroke> {
+        travel_order(strokes)
+            .into_iter()
+            .map(|(i, forward)| {
+                let mut s = strokes[i].clone();
+                if !forward {
+                    s.reverse();
+                }
+                s
+            })
+            .collect()
+    }
+
     fn all_orders_best(strokes: &[Stroke]) -> f64 {
         // Every order and direction, for a handful of strokes.
         fn go(left: &mut Vec<Stroke>, done: &mut Vec<Stroke>, best: &mut f64) {
@@ -262,7 +296,7 @@ mod tests {
             vec![[12.0, 5.0], [12.0, 30.0]],
             vec![[40.0, 0.0], [20.0, 35.0]],
         ];
-        let ordered = travel_order(strokes.clone());
+        let ordered = ordered(&strokes);
         assert_eq!(ordered.len(), 4);
         let got = travel_mm(&ordered);
         let want = all_orders_best(&strokes);
@@ -281,7 +315,7 @@ mod tests {
             vec![[10.0, 0.0], [0.0, 0.0]],
             vec![[30.0, 0.0], [20.0, 0.0]],
         ];
-        let ordered = travel_order(strokes);
+        let ordered = ordered(&strokes);
         assert_eq!(
             ordered,
             vec![
@@ -300,7 +334,7 @@ mod tests {
                 vec![[x, 0.0], [x + 5.0, 3.0]]
             })
             .collect();
-        let ordered = travel_order(strokes.clone());
+        let ordered = ordered(&strokes);
         assert_eq!(ordered.len(), strokes.len());
         assert!(travel_mm(&ordered) < travel_mm(&strokes));
     }

@@ -129,7 +129,7 @@ pub fn optimize_split(
         .map(|(area, split)| to_product(area, split))
         .collect();
     let path = Path::from_strokes(vec![join(strokes)]);
-    let evaluation = evaluate_whole(product, options, &path)?;
+    let evaluation = evaluate_whole(&Model::new(product, options), &path)?;
     Ok(SplitResult {
         areas,
         joined: Joined::Stitched,
@@ -171,13 +171,8 @@ pub(super) fn optimize_area(
     })
 }
 
-/// The joined path on the whole product, with the whole product's amount.
-pub(super) fn evaluate_whole(
-    product: &Product,
-    options: ModelOptions,
-    path: &Path,
-) -> Result<Evaluation, SplitError> {
-    let whole = Model::new(product, options);
+/// The joined path on the whole product's model.
+pub(super) fn evaluate_whole(whole: &Model, path: &Path) -> Result<Evaluation, SplitError> {
     let mut ws = whole.workspace();
     whole.evaluate(path, &mut ws).map_err(SplitError::Joined)
 }

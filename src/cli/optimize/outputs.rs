@@ -133,8 +133,15 @@ fn run_entry_json(r: &RunResult) -> Value {
     entry
 }
 
+/// The strokes, and their amounts when the path carries its own (one λ
+/// per group's stroke), so that `evaluate` of best.json scores what
+/// optimize did.
 fn strokes_json(path: &Path) -> Value {
-    Path::from_strokes(path.strokes.clone()).to_json_value()
+    Path {
+        lambda_mm3_per_mm: path.lambda_mm3_per_mm.clone(),
+        ..Path::from_strokes(path.strokes.clone())
+    }
+    .to_json_value()
 }
 
 fn finite_or_null(x: f64) -> Value {
