@@ -175,7 +175,7 @@ pub fn travel_order(strokes: &[Stroke]) -> Vec<Visit> {
 /// The shortest open tour over `n` strokes, each visited once in either
 /// direction, `travel(a, b)` the rapid from visit `a` to visit `b`.
 fn held_karp(n: usize, travel: &dyn Fn(Visit, Visit) -> f64) -> Vec<Visit> {
-    let visit = |k: usize| (k / 2, k % 2 == 0);
+    let visit = |k: usize| (k / 2, k.is_multiple_of(2));
     let states = 2 * n;
     let full = (1usize << n) - 1;
     let mut best = vec![f64::INFINITY; (full + 1) * states];
