@@ -380,7 +380,14 @@ fn optimize_with_a_machine_writes_a_program_that_check_passes_with_the_same_metr
             serde_json::from_slice(&std::fs::read(out.join("best.json")).unwrap()).unwrap();
         assert_eq!(best["machine"]["profile"], machine);
         assert_eq!(best["machine"]["l_machine"], 0.0, "{machine}");
-        for key in ["objective", "coverage", "void", "taboo", "lost_mm3", "overflow_ratio"] {
+        for key in [
+            "objective",
+            "coverage",
+            "void",
+            "taboo",
+            "lost_mm3",
+            "overflow_ratio",
+        ] {
             let (a, b) = (
                 best["metrics"][key].as_f64().unwrap(),
                 checked["model_as_run"][key].as_f64().unwrap(),
@@ -416,7 +423,12 @@ fn evaluate_with_a_machine_reports_the_machine_term_and_its_violations() {
         "linuxcnc-gantry",
         "--json",
     ]);
-    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     let l = v["terms"]["machine"].as_f64().unwrap();
     assert!((l - 1.0).abs() < 1e-9, "{v}");
@@ -425,7 +437,10 @@ fn evaluate_with_a_machine_reports_the_machine_term_and_its_violations() {
     assert_eq!(violations[0]["check"], "corners");
     let model = v["machine"]["model_objective"].as_f64().unwrap();
     let objective = v["objective"].as_f64().unwrap();
-    assert!((objective - (model + 1000.0 * l)).abs() < 1e-9 * objective, "{v}");
+    assert!(
+        (objective - (model + 1000.0 * l)).abs() < 1e-9 * objective,
+        "{v}"
+    );
     // Without the machine the same file is scored as a polyline, with no
     // machine term.
     let plain = timplan(&["evaluate", "samples/a-ecu-pad.toml", p, "--json"]);
@@ -439,12 +454,23 @@ fn optimize_refuses_machine_limits_it_cannot_honour() {
     let cases: [(&[&str], &str); 3] = [
         (&["--machine", "linuxcnc-gantry", "--feed", "600"], "valve"),
         (&["--feed", "600"], "--machine"),
-        (&["--machine", "linuxcnc-analog", "--max-cycle-time", "0"], "positive"),
+        (
+            &["--machine", "linuxcnc-analog", "--max-cycle-time", "0"],
+            "positive",
+        ),
     ];
     for (extra, expected) in cases {
         let dir = tempfile::tempdir().unwrap();
         let o = dir.path().join("out");
-        let mut args = vec!["optimize", "samples/a-ecu-pad.toml", "--runs", "1", "--evals", "10", "-o"];
+        let mut args = vec![
+            "optimize",
+            "samples/a-ecu-pad.toml",
+            "--runs",
+            "1",
+            "--evals",
+            "10",
+            "-o",
+        ];
         args.push(o.to_str().unwrap());
         args.extend_from_slice(extra);
         let run = timplan(&args);

@@ -240,6 +240,7 @@ fn fake_run(run: usize, objective: f64, converged: bool) -> RunResult {
             x: vec![0.5, 0.5],
             path: Path::from_strokes(vec![vec![[0.0, 0.0], [1.0, 1.0]]]),
             evaluation,
+            machine: None,
         }),
         history: vec![objective],
     }

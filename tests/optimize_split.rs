@@ -50,6 +50,7 @@ fn joined_path_is_one_stroke_through_the_stitch_point() {
         &config(),
         Some(2),
         &progress,
+        None,
     )
     .unwrap();
     assert_eq!(progress.evaluations(), 2 * 2 * 40);
@@ -85,6 +86,7 @@ fn joined_path_is_evaluated_on_the_whole_product_with_its_amount() {
         &config(),
         Some(1),
         &Progress::default(),
+        None,
     )
     .unwrap();
     let whole = Model::new(&product, ModelOptions::default());

@@ -105,8 +105,11 @@ fn bench_machine(
     // the model alone on the as-run path, timed in thread CPU time where the
     // system gives it: a shared machine's load then falls on all three alike.
     let clock = || {
-        timplan::clock::thread_cpu_seconds()
-            .unwrap_or_else(|| std::time::UNIX_EPOCH.elapsed().map_or(0.0, |d| d.as_secs_f64()))
+        timplan::clock::thread_cpu_seconds().unwrap_or_else(|| {
+            std::time::UNIX_EPOCH
+                .elapsed()
+                .map_or(0.0, |d| d.as_secs_f64())
+        })
     };
     let block = 10.min(evals);
     let (mut plain, mut aware_s, mut alone) = (0.0, 0.0, 0.0);

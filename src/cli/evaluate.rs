@@ -212,11 +212,7 @@ fn machine_text(m: &MachineScore, w_machine: f64) -> String {
     let mut out = format!(
         "  as the machine lays it: F{} mm/min, cycle time {:.2} s, {} corner(s) rounded\n  \
          model objective {:.6} + w_machine {w_machine} × L_machine {:.6}\n",
-        m.feed.feed_mm_per_min,
-        m.cycle.total_s,
-        m.rounded_corners,
-        m.model_objective,
-        m.cost.total
+        m.feed.feed_mm_per_min, m.cycle.total_s, m.rounded_corners, m.model_objective, m.cost.total
     );
     for v in &m.cost.violations {
         out += &format!("    {}: {:.6}: {}\n", v.check, v.cost, v.at);

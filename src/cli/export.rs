@@ -258,7 +258,12 @@ pub fn run_check(args: CheckArgs) -> Result<Outcome> {
             report_text: report.to_string(),
             report_json,
             passed: report.passed(),
-            failed: report.checks.iter().filter(|c| !c.passed).map(|c| c.name).collect(),
+            failed: report
+                .checks
+                .iter()
+                .filter(|c| !c.passed)
+                .map(|c| c.name)
+                .collect(),
             program: None,
             eval,
             refusal: None,

@@ -450,10 +450,7 @@ pub fn export(
     checks.push(checks::envelope(&measured.envelope, &profile.envelope));
 
     // Step 5.
-    checks.push(checks::stitches(
-        &measured.stitches,
-        planner.stitches.len(),
-    ));
+    checks.push(checks::stitches(&measured.stitches, planner.stitches.len()));
 
     // Step 7.
     let n = emitted.moves.len();

@@ -166,10 +166,14 @@ mod tests {
         // Halves, near-halves, negative zeros, large and tiny numbers, and a
         // sweep of pseudo-random ones (a fixed LCG: the test is the same
         // every time).
-        let mut cases = vec![0.5, -0.5, 2.5, 0.00005, -0.00004, 1.23455, 1.23445, 599.99995];
+        let mut cases = vec![
+            0.5, -0.5, 2.5, 0.00005, -0.00004, 1.23455, 1.23445, 599.99995,
+        ];
         let mut x: u64 = 0x2545_F491_4F6C_DD1D;
         for _ in 0..20_000 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let u = (x >> 11) as f64 / (1u64 << 53) as f64;
             cases.push((u - 0.3) * 2000.0);
             cases.push(((u * 1e5).round() + 0.5) / 1e5);
@@ -181,7 +185,11 @@ mod tests {
             };
             for &v in &cases {
                 let read: f64 = n.text(v).parse().unwrap();
-                assert_eq!(n.value(v).to_bits(), read.to_bits(), "{v} at {decimals} decimals");
+                assert_eq!(
+                    n.value(v).to_bits(),
+                    read.to_bits(),
+                    "{v} at {decimals} decimals"
+                );
             }
         }
     }

@@ -117,7 +117,11 @@ impl<'a> Problem<'a> {
 
     /// The model's evaluation of a candidate, as the machine lays it when
     /// there is one.
-    pub fn evaluate(&self, path: &Path, ws: &mut Workspace) -> Option<(Evaluation, Option<MachineScore>)> {
+    pub fn evaluate(
+        &self,
+        path: &Path,
+        ws: &mut Workspace,
+    ) -> Option<(Evaluation, Option<MachineScore>)> {
         match self.machine {
             None => self.model.evaluate(path, ws).ok().map(|e| (e, None)),
             Some(machine) => machine

@@ -101,9 +101,10 @@ impl MachineOutcome {
         ));
         match &self.program {
             Some((file, text)) => {
-                let name = file
-                    .file_name()
-                    .map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into());
+                let name = file.file_name().map_or_else(
+                    || file.display().to_string(),
+                    |n| n.to_string_lossy().into(),
+                );
                 lines.push(("program".into(), format!("{name}\n{}", preview(text))));
             }
             None => lines.push((

@@ -31,8 +31,8 @@
 
 use super::{BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, Strategy, run_seed};
 use crate::model::{Evaluation, Workspace};
-use crate::optimize::machine::MachineScore;
 use crate::optimize::cmaes::{CmaesConfig, Minimized, minimize_batch};
+use crate::optimize::machine::MachineScore;
 use crate::optimize::search::{SearchSpace, subdivide};
 use crate::path::Path;
 use rayon::prelude::*;
