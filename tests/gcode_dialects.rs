@@ -148,3 +148,108 @@ fn errors_in_expressions_and_o_words_say_where() {
         assert!(e.to_string().contains(says), "{text:?}: {e}");
     }
 }
+
+/// Volume a program lays under `o`, and the reader's warnings.
+fn volume(text: &str, o: &ReadOptions) -> (f64, Vec<String>) {
+    let i = import_program(text.as_bytes(), o).unwrap();
+    (i.volume_mm3(), i.summary.warnings)
+}
+
+#[test]
+fn marlin_m106_s_is_that_fraction_of_full_flow() {
+    // Marlin's manual: `M106 S<0-255>`, no S is full speed, M107 is off.
+    let o = options(
+        "M106 S255",
+        "M107",
+        DwellWords::PMillisecondsSSeconds,
+        "marlin",
+    );
+    let stroke = |on: &str| format!("G1 X0 Y0 F600\n{on}\nG1 X10 F600\nM107\n");
+    // 10 mm at 10 mm/s with the pump at 1 mm³/s: 1 mm³ at full flow.
+    let (full, _) = volume(&stroke("M106 S255"), &o);
+    assert!((full - 1.0).abs() < 1e-12, "{full}");
+    for (on, want) in [
+        ("M106 S128", 128.0 / 255.0),
+        ("M106 S64", 64.0 / 255.0),
+        ("M106", 1.0),
+        // Marlin reads S as a whole number.
+        ("M106 S127.9", 127.0 / 255.0),
+        ("M106 S0", 0.0),
+    ] {
+        let (v, warnings) = volume(&stroke(on), &o);
+        assert!((v - want).abs() < 1e-12, "{on}: {v} mm³, want {want}");
+        assert!(warnings.is_empty(), "{on}: {warnings:?}");
+    }
+    // Above full duty Marlin holds the fan at 255: full flow, and a warning.
+    let (v, warnings) = volume(&stroke("M106 S300"), &o);
+    assert!((v - 1.0).abs() < 1e-12, "{v}");
+    assert!(warnings[0].contains("S300"), "{warnings:?}");
+    let e = import_program(stroke("M106 S-5").as_bytes(), &o).unwrap_err();
+    assert!(e.to_string().contains("negative"), "{e}");
+    // A dwell at half duty lays a dot of half the volume (1 s at 1 mm³/s).
+    let i = import_program(b"G1 X5 Y5 F600\nM106 S128\nG4 S1\nM107\n", &o).unwrap();
+    assert_eq!(i.path.dots.len(), 1);
+    assert!((i.path.dots[0].volume_mm3 - 128.0 / 255.0).abs() < 1e-12);
+    // The duty may change within a stroke: each move lays at its own.
+    let i = import_program(
+        b"G1 X0 Y0 F600\nM106 S255\nG1 X10\nM106 S51\nG1 X20\nM107\n",
+        &o,
+    )
+    .unwrap();
+    let lambda = i.path.lambda_mm3_per_mm.unwrap();
+    assert_eq!(i.path.strokes.len(), 1);
+    assert!((lambda[0][0] - 0.1).abs() < 1e-12 && (lambda[0][1] - 0.02).abs() < 1e-12);
+}
+
+#[test]
+fn the_rate_belongs_to_the_profiles_own_duty() {
+    // A valve measured at S128: S255 lays 255/128 of its rate.
+    let o = options(
+        "M106 S128",
+        "M107",
+        DwellWords::PMillisecondsSSeconds,
+        "marlin",
+    );
+    let (v, _) = volume("G1 X0 Y0 F600\nM106 S255\nG1 X10\nM107\n", &o);
+    assert!((v - 255.0 / 128.0).abs() < 1e-12, "{v}");
+    let (v, _) = volume("G1 X0 Y0 F600\nM106 S128\nG1 X10\nM107\n", &o);
+    assert!((v - 1.0).abs() < 1e-12, "{v}");
+}
+
+#[test]
+fn an_s_word_is_no_duty_outside_marlins_m106() {
+    // LinuxCNC's M3 S is a spindle speed: a valve on the spindle enable
+    // opens whatever it is.
+    let o = options("M3 S1", "M5", DwellWords::PSeconds, "linuxcnc");
+    let (v, _) = volume("G1 X0 Y0 F600\nM3 S500\nG1 X10\nM5\n", &o);
+    assert!((v - 1.0).abs() < 1e-12, "{v}");
+    // M106 on a LinuxCNC profile is the profile's own code, not a fan.
+    let o = options("M106 S255", "M107", DwellWords::PSeconds, "linuxcnc");
+    let (v, _) = volume("G1 X0 Y0 F600\nM106 S128\nG1 X10\nM107\n", &o);
+    assert!((v - 1.0).abs() < 1e-12, "{v}");
+}
+
+#[test]
+fn check_reads_a_pwm_duty_on_the_marlin_valve_as_run() {
+    // The as-run path that `check` and `evaluate` use follows the duty too:
+    // the same stroke at S128 lays 128/255 of what it lays at S255, with
+    // the same planned speed.
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/machines/marlin-dispenser.toml");
+    let profile = timplan::machine::Profile::load(std::path::Path::new(file)).unwrap();
+    let program = |s: &str| {
+        format!(
+            "G21\nG90\nG0 Z15\nG0 X70 Y70\nG1 Z10.6 F600\nM106 {s}\nG1 X100 F400\n\
+             G1 Y80\nM107\nG0 Z15\n"
+        )
+    };
+    let bead = |s: &str| {
+        let (import, as_run) =
+            timplan::machine::read_program(&program(s), &profile, 0.25).unwrap();
+        (import.volume_mm3(), as_run.bead_mm3)
+    };
+    let (import_full, full) = bead("S255");
+    let (import_half, half) = bead("S128");
+    assert!(full > 0.0);
+    assert!((half / full - 128.0 / 255.0).abs() < 1e-12, "{half} / {full}");
+    assert!((import_half / import_full - 128.0 / 255.0).abs() < 1e-12);
+}

@@ -435,7 +435,7 @@ fn options_come_from_a_profiles_command_strings() {
     )
     .unwrap();
     assert_eq!(o.dispenser_on[0].m, 106);
-    assert!(o.dispenser_on[0].has_s);
+    assert_eq!(o.dispenser_on[0].s, Some(255.0));
     assert_eq!(o.dispenser_on[0].timing, Timing::NextMotion);
     // Its S belongs to the command: not reported as ignored.
     let p = interpret(b"M106 S255\nM107", &o).unwrap();

@@ -177,6 +177,8 @@ pub enum MAction {
         timing: Timing,
         uses_p: bool,
         uses_s: bool,
+        /// An on-code whose S is a PWM duty on a valve (Marlin `M106 S128`).
+        duty: Option<Duty>,
     },
     /// Accepted, no effect on where material goes; reported under this name.
     Ignored(String),
@@ -189,6 +191,15 @@ pub enum MAction {
     /// Marlin `M83` (`true`) and `M82`: pump-axis words relative or
     /// absolute, on a profile with a pump axis.
     PumpRelative(bool),
+}
+
+/// How an on-code's S word sets a valve's flow (`options::Pwm`): S `full`
+/// is full duty, and the profile's `rate` is the flow at S `calibrated`
+/// (its own on-code's S, `full` if it has none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Duty {
+    pub full: f64,
+    pub calibrated: f64,
 }
 
 /// Steps of a block's order of execution (LinuxCNC's list, numbered as there).
@@ -216,11 +227,20 @@ pub fn m_group(m: u32) -> (u32, u32) {
 
 /// What an M code (with the block's P word) does under `options`.
 pub fn m_code(m: u32, p: Option<f64>, options: &ReadOptions) -> Result<MAction, Construct> {
+    // A PWM duty is a valve's: an analog profile reads its own setpoint.
+    let pwm = options
+        .dialect
+        .pwm
+        .filter(|pwm| pwm.m == m && options.setpoint.is_none());
     let dispenser = |code: &super::options::DispenserCode, on: bool| MAction::Dispenser {
         on,
         timing: code.timing,
         uses_p: code.p.is_some(),
-        uses_s: code.has_s,
+        uses_s: code.s.is_some() || pwm.is_some(),
+        duty: pwm.filter(|_| on).map(|pwm| Duty {
+            full: pwm.full,
+            calibrated: code.s.map_or(pwm.full, |s| s.trunc().clamp(0.0, pwm.full)),
+        }),
     };
     if let Some(code) = options.dispenser_on.iter().find(|c| c.matches(m, p)) {
         return Ok(dispenser(code, true));
@@ -256,6 +276,7 @@ pub fn m_code(m: u32, p: Option<f64>, options: &ReadOptions) -> Result<MAction, 
                     },
                     uses_p: true,
                     uses_s: false,
+                    duty: None,
                 },
                 (Some(p), _) => MAction::Ignored(format!("M{m} P{p}")),
                 (None, _) => return Err(Construct::MCode(format!("M{m} without an output P"))),

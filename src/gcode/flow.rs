@@ -181,6 +181,7 @@ pub(super) fn run(text: &[u8], options: &ReadOptions) -> Result<Program, GcodeEr
             format!("the program ends inside a call of {}", call.label),
         ));
     }
+    state.summary.blocks_executed = executed;
     Ok(Program {
         moves: state.moves,
         summary: state.summary,

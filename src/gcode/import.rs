@@ -95,6 +95,9 @@ pub fn moves_head(from: [f64; 3], canon: &Canon) -> bool {
 pub struct CanonStroke {
     pub start: [f64; 3],
     pub moves: Vec<Move>,
+    /// Each move's flow as a fraction of the profile's rate (`Canon::Flow`;
+    /// 1 unless a PWM duty set it).
+    pub flows: Vec<f64>,
 }
 
 /// Material laid with the head standing still in XY: during a dwell or a
@@ -104,6 +107,8 @@ pub struct CanonDot {
     pub at: [f64; 3],
     pub seconds: f64,
     pub pos: SourcePos,
+    /// The flow as a fraction of the profile's rate (`Canon::Flow`).
+    pub flow: f64,
 }
 
 /// What a program lays, in canonical moves.
@@ -134,6 +139,7 @@ pub fn dispensing_with_rapid(moves: &[Move], rapid_mm_per_min: f64) -> Dispensin
     // A pump axis moving with the next motion lays material as an open
     // dispenser does (spec/programs.md, Dispenser kinds: `axis`).
     let mut pump_moves = false;
+    let mut flow = 1.0;
     fn finish(stroke: &mut Option<CanonStroke>, out: &mut Dispensing) {
         if let Some(s) = stroke.take().filter(|s| !s.moves.is_empty()) {
             out.strokes.push(s);
@@ -141,6 +147,7 @@ pub fn dispensing_with_rapid(moves: &[Move], rapid_mm_per_min: f64) -> Dispensin
     }
     for m in moves {
         match &m.canon {
+            Canon::Flow { fraction } => flow = *fraction,
             Canon::Dispenser { on, timing } => {
                 valve.command(*on, *timing);
                 if !valve.is_open() {
@@ -153,6 +160,7 @@ pub fn dispensing_with_rapid(moves: &[Move], rapid_mm_per_min: f64) -> Dispensin
                         at,
                         seconds: *seconds,
                         pos: m.pos,
+                        flow,
                     });
                 }
             }
@@ -174,6 +182,7 @@ pub fn dispensing_with_rapid(moves: &[Move], rapid_mm_per_min: f64) -> Dispensin
                         at,
                         seconds: travel / (feed_per_min / 60.0),
                         pos: m.pos,
+                        flow,
                     });
                 }
             }
@@ -207,16 +216,17 @@ pub fn dispensing_with_rapid(moves: &[Move], rapid_mm_per_min: f64) -> Dispensin
                             at,
                             seconds,
                             pos: m.pos,
+                            flow,
                         });
                     }
                     Canon::Line { .. } | Canon::Arc { .. } if open => {
-                        stroke
-                            .get_or_insert_with(|| CanonStroke {
-                                start: at,
-                                moves: Vec::new(),
-                            })
-                            .moves
-                            .push(m.clone());
+                        let s = stroke.get_or_insert_with(|| CanonStroke {
+                            start: at,
+                            moves: Vec::new(),
+                            flows: Vec::new(),
+                        });
+                        s.moves.push(m.clone());
+                        s.flows.push(flow);
                     }
                     _ => finish(&mut stroke, &mut out),
                 }
@@ -242,7 +252,7 @@ pub fn to_path(d: &Dispensing, rate_mm3_per_s: f64, chord_tolerance_mm: f64) -> 
         let mut points = vec![[s.start[0], s.start[1]]];
         let mut lambda = Vec::new();
         let mut from = s.start;
-        for m in &s.moves {
+        for (m, flow) in s.moves.iter().zip(&s.flows) {
             let (to, feed, pieces, length_3d) = match &m.canon {
                 Canon::Line {
                     to,
@@ -271,7 +281,7 @@ pub fn to_path(d: &Dispensing, rate_mm3_per_s: f64, chord_tolerance_mm: f64) -> 
                 }
                 _ => continue,
             };
-            let volume = rate_mm3_per_s * length_3d / (feed / 60.0);
+            let volume = rate_mm3_per_s * flow * length_3d / (feed / 60.0);
             let mut last = *points.last().unwrap_or(&[from[0], from[1]]);
             let start_index = points.len();
             let mut covered = 0.0;
@@ -297,7 +307,7 @@ pub fn to_path(d: &Dispensing, rate_mm3_per_s: f64, chord_tolerance_mm: f64) -> 
         .iter()
         .map(|dot| Dot {
             at: [dot.at[0], dot.at[1]],
-            volume_mm3: rate_mm3_per_s * dot.seconds,
+            volume_mm3: rate_mm3_per_s * dot.flow * dot.seconds,
         })
         .collect();
     Path {

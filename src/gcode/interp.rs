@@ -42,6 +42,8 @@ pub struct ReadSummary {
     pub notices: Vec<String>,
     /// Things that may not be what the program meant (a dispensing G0).
     pub warnings: Vec<String>,
+    /// Lines run, each pass of a loop counted again (the block limit's count).
+    pub blocks_executed: u64,
 }
 
 /// A program read into canonical moves.
@@ -82,6 +84,8 @@ pub(super) struct Interpreter<'o> {
     /// relative (Marlin `M83`).
     pump_pos: f64,
     pump_relative: bool,
+    /// A valve's flow as a fraction of the profile's rate (`Canon::Flow`).
+    flow: f64,
     pub moves: Vec<Move>,
     pub summary: ReadSummary,
     /// Whether any motion has run (a later G20/G21 is reported).
@@ -108,6 +112,7 @@ impl<'o> Interpreter<'o> {
             valve: Valve::default(),
             pump_pos: 0.0,
             pump_relative: false,
+            flow: 1.0,
             moves: Vec::new(),
             summary: ReadSummary::default(),
         }
@@ -186,13 +191,21 @@ impl<'o> Interpreter<'o> {
         m_steps.sort_by_key(|(_, m, _)| codes::m_group(*m).1);
         for (action, _, word) in &m_steps {
             match action {
-                MAction::Dispenser { on, timing, .. } => self.emit(
-                    Canon::Dispenser {
-                        on: *on,
-                        timing: *timing,
-                    },
-                    word.pos,
-                ),
+                MAction::Dispenser {
+                    on, timing, duty, ..
+                } => {
+                    let on = match duty {
+                        Some(duty) => self.set_duty(duty, w.get('S'), word)?,
+                        None => *on,
+                    };
+                    self.emit(
+                        Canon::Dispenser {
+                            on,
+                            timing: *timing,
+                        },
+                        word.pos,
+                    );
+                }
                 MAction::Ignored(name) => self.ignore(name.clone()),
                 MAction::Setpoint => {
                     let sp = self.options.setpoint.as_ref();
@@ -294,6 +307,54 @@ impl<'o> Interpreter<'o> {
             }
         }
         Ok(false)
+    }
+
+    /// A PWM on-code (`M106 S128`): the valve's flow becomes that fraction
+    /// of full flow, relative to the duty the profile's `rate` belongs to
+    /// (`options::Pwm`). Returns whether the output is on (`S0` is off).
+    fn set_duty(
+        &mut self,
+        duty: &codes::Duty,
+        s: Option<&super::parse::Word>,
+        code: &super::parse::Word,
+    ) -> Result<bool, GcodeError> {
+        if duty.calibrated <= 0.0 {
+            return Err(GcodeError::invalid(
+                code.pos,
+                format!(
+                    "the profile's on command switches M{} off (S0): give it the duty its rate \
+                     was measured at",
+                    code.value
+                ),
+            ));
+        }
+        let commanded = match s {
+            None => duty.full,
+            Some(s) if s.value < 0.0 => {
+                return Err(GcodeError::invalid(
+                    s.pos,
+                    format!("a PWM duty S0 to S{} cannot be negative", duty.full),
+                ));
+            }
+            Some(s) => {
+                if s.value.trunc() > duty.full {
+                    self.summary.warnings.push(format!(
+                        "line {}: S{} is above full duty: the controller holds it at S{}",
+                        s.pos.line, s.value, duty.full
+                    ));
+                }
+                s.value.trunc().min(duty.full)
+            }
+        };
+        if commanded == 0.0 {
+            return Ok(false);
+        }
+        let fraction = commanded / duty.calibrated;
+        if fraction != self.flow {
+            self.flow = fraction;
+            self.emit(Canon::Flow { fraction }, s.map_or(code.pos, |s| s.pos));
+        }
+        Ok(true)
     }
 
     fn set_units(&mut self, units: Units, at: SourcePos) {

@@ -61,6 +61,23 @@ pub struct DialectRules {
     pub g28_homes: bool,
     /// M codes that end the program besides M2 and M30 (Fanuc's `M99`).
     pub extra_end: Vec<u32>,
+    /// The on-code whose S word is a PWM duty cycle (Marlin's `M106`).
+    pub pwm: Option<Pwm>,
+}
+
+/// An on-code whose S word is a PWM duty cycle: a valve on that output
+/// delivers that fraction of full flow (`spec/programs.md`, Import,
+/// dialect rules). Marlin's `M106`: `S0`–`S255`, whole numbers (Marlin
+/// reads S as an unsigned integer), larger values held at 255, no S means
+/// 255, and `S0` switches the output off. LinuxCNC's `M3 S` is a spindle
+/// speed in rpm (a valve on the spindle enable opens whatever it is), and
+/// grbl's PWM spindle is modal `S` scaled by the machine's `$30`, which a
+/// profile states as an `analog` dispenser: neither has this rule.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pwm {
+    pub m: u32,
+    /// The S of full duty, which is also what the code means without an S.
+    pub full: f64,
 }
 
 impl DialectRules {
@@ -71,12 +88,14 @@ impl DialectRules {
             housekeeping: Vec::new(),
             g28_homes: false,
             extra_end: Vec::new(),
+            pwm: None,
         };
         match dialect {
             "marlin" => {
                 rules.housekeeping =
                     vec!["M82", "M83", "M84", "M104", "M109", "M140", "M190", "M400"];
                 rules.g28_homes = true;
+                rules.pwm = Some(Pwm { m: 106, full: 255.0 });
             }
             "grbl" => {
                 rules.housekeeping = vec!["$H", "$X"];
@@ -99,9 +118,11 @@ pub struct DispenserCode {
     pub m: u32,
     /// A P word that must match too (`M64 P0`: output 0), if the command has one.
     pub p: Option<f64>,
-    /// Whether the command carries an S word (`M106 S255`, `M3 S1000`): the
+    /// The command's S word (`M106 S255`, `M3 S1000`), if it has one: the
     /// block's S then belongs to the command and is not reported as ignored.
-    pub has_s: bool,
+    /// Under a PWM rule (`DialectRules::pwm`) the profile's `rate` is the
+    /// flow at this duty.
+    pub s: Option<f64>,
     pub timing: Timing,
     /// The command as the profile wrote it, for messages.
     pub command: String,
@@ -271,12 +292,12 @@ fn dispenser_code(command: &str, timing: Timing) -> Result<DispenserCode, Option
     let block = parse_line(command.as_bytes(), 1).map_err(|e| err(e.to_string()))?;
     let mut m = None;
     let mut p = None;
-    let mut has_s = false;
+    let mut s = None;
     for word in &block.words {
         match word.letter {
             'M' if m.is_none() => m = Some(word),
             'P' if p.is_none() => p = Some(word.value),
-            'S' if !has_s => has_s = true,
+            'S' if s.is_none() => s = Some(word.value),
             other => {
                 return Err(err(format!(
                     "expected one M code with optional P and S words, found {other}{}",
@@ -292,7 +313,7 @@ fn dispenser_code(command: &str, timing: Timing) -> Result<DispenserCode, Option
     Ok(DispenserCode {
         m: m.value as u32,
         p,
-        has_s,
+        s,
         timing,
         command: command.trim().to_string(),
     })

@@ -81,6 +81,12 @@ pub fn as_run(moves: &[Canon], profile: &Profile, piece_mm: f64) -> Result<AsRun
                     rate = Some(analog.rate(value));
                 }
             }
+            // A valve's PWM duty (spec/programs.md, Import: `M106 S128`).
+            Canon::Flow { fraction } => {
+                if d.kind == Kind::Valve {
+                    rate = Some(d.rate_mm3_per_s * fraction);
+                }
+            }
             Canon::Dispenser { on, timing } => {
                 valve.command(on, timing);
                 if !valve.is_open() && d.kind != Kind::Axis {

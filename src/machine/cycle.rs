@@ -191,6 +191,7 @@ pub fn plan_speeds(moves: &[Canon], profile: &Profile) -> Vec<Option<Planned>> {
                 ..
             }
             | Canon::Setpoint { .. }
+            | Canon::Flow { .. }
             | Canon::Pump { alone: false, .. } => {}
             Canon::Rapid { to } => {
                 flush(&mut chain, &mut out, a, delta);

@@ -262,6 +262,7 @@ pub fn motion_points(from: [f64; 3], canon: &Canon, tolerance_mm: f64) -> Option
         | Canon::Dispenser { .. }
         | Canon::Stop
         | Canon::Setpoint { .. }
+        | Canon::Flow { .. }
         | Canon::Pump { .. } => return None,
     })
 }

@@ -209,7 +209,8 @@ fn same(a: &Canon, b: &Canon) -> bool {
         ) => close(t1, t2) && close(c1, c2) && w1 == w2 && n1 == n2 && same_feed(*f1, *f2),
         (Canon::Dwell { seconds: s1 }, Canon::Dwell { seconds: s2 }) => (s1 - s2).abs() <= 1e-9,
         (Canon::Dispenser { .. }, Canon::Dispenser { .. }) | (Canon::Stop, Canon::Stop) => a == b,
-        (Canon::Setpoint { value: v1 }, Canon::Setpoint { value: v2 }) => {
+        (Canon::Setpoint { value: v1 }, Canon::Setpoint { value: v2 })
+        | (Canon::Flow { fraction: v1 }, Canon::Flow { fraction: v2 }) => {
             (v1 - v2).abs() <= 1e-9 * v1.abs().max(1.0)
         }
         (
@@ -276,6 +277,7 @@ pub fn describe(c: &Canon) -> String {
         ),
         Canon::Stop => "a program stop".into(),
         Canon::Setpoint { value } => format!("the dispenser's setpoint {value}"),
+        Canon::Flow { fraction } => format!("the valve at {fraction} of its rate (PWM duty)"),
         Canon::Pump { travel, alone, .. } => format!(
             "{travel} units of the pump axis{}",
             if *alone {
