@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod bench;
+mod bench_import;
 mod bench_product;
 mod compare;
 mod crosscheck;
@@ -55,6 +56,8 @@ enum Command {
     StudyMerge(study::MergeArgs),
     /// Seconds to load a product and build its masks (a 100 000-vertex outline by default).
     BenchProduct(bench_product::Args),
+    /// Seconds to read a 1-million-line program and a 1-million-block O-word loop.
+    BenchImport(bench_import::Args),
     /// Product files from other sources (`product from-dxf`: a CAD drawing).
     Product(product::Args),
 }
@@ -98,6 +101,7 @@ pub fn main() -> ExitCode {
         Command::StudyMerge(a) => study::run_merge(a),
         Command::Product(a) => product::run(a),
         Command::BenchProduct(a) => bench_product::run(a),
+        Command::BenchImport(a) => bench_import::run(a),
     };
     match result {
         Ok(Outcome::Ok) => ExitCode::SUCCESS,
