@@ -15,8 +15,8 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 const NOMINAL_MM3: [(&str, f64); 5] = [
     ("a-ecu-pad", 36.0 * 24.0 * 0.4),
     ("b-power-module", 40.0 * 40.0 * 0.5),
-    // 40 × 16 bottom leg without its 10 × 6 notch, and the 16 × 24 upright.
-    ("c-l-shape", (40.0 * 16.0 - 10.0 * 6.0 + 16.0 * 24.0) * 0.5),
+    // The 40 × 40 U without its 12 × 17 notch.
+    ("c-l-shape", (40.0 * 40.0 - 12.0 * 17.0) * 0.5),
     ("d-inverter-strip", 90.0 * 12.0 * 0.6),
     ("e-split", 70.0 * 40.0 * 0.5),
 ];

@@ -1,6 +1,9 @@
 ; Expert path for samples/d-inverter-strip.toml on machines/marlin-dispenser.toml:
 ; three parallel lines along the strip, 3.5 mm apart, each its own stroke.
 ; Valve 20 mm3/s; F470 lays about 643 mm3. Product origin at machine X60 Y60 Z10.
+; Not converged at its own amount: it is sized for the widest gap, 0.6 mm, and at the
+; narrowest, 0.4 mm, the same paste spreads into the components' zones beside the strip:
+; the model gives 1.76 % taboo against the 1 % allowed, 81.4 % coverage.
 G21 ; millimetres
 G90 ; absolute
 G0 Z15

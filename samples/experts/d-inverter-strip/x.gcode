@@ -1,6 +1,9 @@
 ; Expert path for samples/d-inverter-strip.toml on machines/marlin-dispenser.toml:
 ; a double X, one X to the corners of each half of the strip, four strokes.
 ; Valve 20 mm3/s; F300 lays about 653 mm3. Product origin at machine X60 Y60 Z10.
+; Not converged at its own amount: it is sized for the widest gap, 0.6 mm, and at the
+; narrowest, 0.4 mm, the same paste spreads into the components' zones beside the strip:
+; the model gives 2.25 % taboo against the 1 % allowed, 80.9 % coverage.
 G21 ; millimetres
 G90 ; absolute
 G0 Z15

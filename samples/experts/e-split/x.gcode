@@ -1,6 +1,9 @@
 ; Expert path for samples/e-split.toml on machines/marlin-dispenser.toml:
 ; a double X, one X to the corners of each half of the plate, four strokes.
 ; Valve 20 mm3/s; F160 lays about 1360 mm3. Product origin at machine X60 Y60 Z10.
+; Not converged at its own amount, a habit kept on purpose: the two X's meet across the
+; bridge between the sub-areas, and their fronts close around the air between them: the
+; model gives 15.1 % voids, 90.5 % coverage.
 G21 ; millimetres
 G90 ; absolute
 G0 Z15
