@@ -93,6 +93,7 @@ open(f"{OUT}/serpentine.ngc", "w").write(ngc_strokes([
     "Not converged at its own amount, a habit kept on purpose: the passes end 2 mm from",
     "the edge, and their spreading ends close each channel between two passes before it",
     "fills, so air is trapped between the passes: the model gives 21.6 % voids, 93 % coverage.",
+    "Its square corners at this feed slow the head below half the feed: check lists all 18.",
     "Product origin at machine X100 Y100 Z40."], serp, feed))
 
 # lines: horizontal lines 4 mm apart, each its own stroke; the arms' lines stop at the notch.
