@@ -234,7 +234,10 @@ fn check_reads_a_pwm_duty_on_the_marlin_valve_as_run() {
     // The as-run path that `check` and `evaluate` use follows the duty too:
     // the same stroke at S128 lays 128/255 of what it lays at S255, with
     // the same planned speed.
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/machines/marlin-dispenser.toml");
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/machines/marlin-dispenser.toml"
+    );
     let profile = timplan::machine::Profile::load(std::path::Path::new(file)).unwrap();
     let program = |s: &str| {
         format!(
@@ -243,13 +246,15 @@ fn check_reads_a_pwm_duty_on_the_marlin_valve_as_run() {
         )
     };
     let bead = |s: &str| {
-        let (import, as_run) =
-            timplan::machine::read_program(&program(s), &profile, 0.25).unwrap();
+        let (import, as_run) = timplan::machine::read_program(&program(s), &profile, 0.25).unwrap();
         (import.volume_mm3(), as_run.bead_mm3)
     };
     let (import_full, full) = bead("S255");
     let (import_half, half) = bead("S128");
     assert!(full > 0.0);
-    assert!((half / full - 128.0 / 255.0).abs() < 1e-12, "{half} / {full}");
+    assert!(
+        (half / full - 128.0 / 255.0).abs() < 1e-12,
+        "{half} / {full}"
+    );
     assert!((import_half / import_full - 128.0 / 255.0).abs() < 1e-12);
 }

@@ -179,7 +179,10 @@ pub fn run(args: Args) -> Result<Outcome> {
         return Ok(Outcome::Ok);
     }
     let cpu = |c: Option<f64>| c.map_or(String::new(), |c| format!(", CPU {c:.3} s"));
-    println!("{}: programs read as `timplan import` reads them", profile.name);
+    println!(
+        "{}: programs read as `timplan import` reads them",
+        profile.name
+    );
     println!(
         "  baseline (words' numbers by str::parse): {lines} lines in {base_s:.3} s{} = {:.2} M lines/s",
         cpu(base_cpu),

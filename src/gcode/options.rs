@@ -95,7 +95,10 @@ impl DialectRules {
                 rules.housekeeping =
                     vec!["M82", "M83", "M84", "M104", "M109", "M140", "M190", "M400"];
                 rules.g28_homes = true;
-                rules.pwm = Some(Pwm { m: 106, full: 255.0 });
+                rules.pwm = Some(Pwm {
+                    m: 106,
+                    full: 255.0,
+                });
             }
             "grbl" => {
                 rules.housekeeping = vec!["$H", "$X"];
