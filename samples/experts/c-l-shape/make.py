@@ -12,6 +12,17 @@ def fmt(v):
 def length(strokes):
     return sum(math.dist(a, b) for s in strokes for a, b in zip(s, s[1:]))
 
+def feed_moves(stroke, ox, oy, feed):
+    """The G1 blocks of a stroke after its first point, machine = product + (ox, oy)."""
+    out, (px, py) = [], stroke[0]
+    for k, (x, y) in enumerate(stroke[1:]):
+        words = [f"X{fmt(ox+x)}"] if x != px else []
+        words += [f"Y{fmt(oy+y)}"] if y != py else []
+        words += [f"F{feed}"] if k == 0 else []
+        out.append("G1 " + " ".join(words))
+        px, py = x, y
+    return out
+
 # ---------- LinuxCNC gantry: origin 100,100,40; pump 60 mm3/s; pre-flow 0.15 s
 LX, LY, LZ = 100, 100, 40
 def ngc_strokes(header, strokes, feed):
@@ -20,15 +31,7 @@ def ngc_strokes(header, strokes, feed):
     for k, s in enumerate(strokes, 1):
         x, y = s[0]
         out += [f"(stroke {k})", f"G0 X{fmt(LX+x)} Y{fmt(LY+y)}", "G1 Z40.8 F600", "M64 P0", "G4 P0.15"]
-        first = True
-        px, py = x, y
-        for (x, y) in s[1:]:
-            words = []
-            if x != px: words.append(f"X{fmt(LX+x)}")
-            if y != py: words.append(f"Y{fmt(LY+y)}")
-            if first: words.append(f"F{feed}"); first = False
-            out.append("G1 " + " ".join(words))
-            px, py = x, y
+        out += feed_moves(s, LX, LY, feed)
         out += ["M63 P0", "G0 Z50"]
     out.append("M2")
     return "\n".join(out) + "\n"
@@ -50,15 +53,7 @@ def gcode_strokes(header, strokes, feed):
         x, y = s[0]
         out += [f"; stroke {k}", f"G0 X{fmt(MX+x)} Y{fmt(MY+y)}", "G1 Z10.6 F600",
                 "M106 S255 ; valve opens with the next move"]
-        first = True
-        px, py = x, y
-        for (x, y) in s[1:]:
-            words = []
-            if x != px: words.append(f"X{fmt(MX+x)}")
-            if y != py: words.append(f"Y{fmt(MY+y)}")
-            if first: words.append(f"F{feed}"); first = False
-            out.append("G1 " + " ".join(words))
-            px, py = x, y
+        out += feed_moves(s, MX, MY, feed)
         out += ["M107 ; valve closes as the head lifts", "G0 Z15"]
     return "\n".join(out) + "\n"
 
