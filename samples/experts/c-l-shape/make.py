@@ -96,27 +96,27 @@ lines = [[(12, y), (48, y)] for y in (12, 16, 20, 24, 28)]
 lines += [[(12, 31.5), (48, 31.5)]]
 for y in (36, 40, 44, 48):
     lines += [[(12, y), (22, y)], [(38, y), (48, y)]]
-L = length(lines)
-feed = round(60 * 20 * L / A0)
-print("lines", L, feed, file=sys.stderr)
-open(f"{OUT}/lines.gcode", "w").write(gcode_strokes([
-    f"Expert path for {P} on machines/marlin-dispenser.toml:",
+def marlin(name, strokes, what):
+    """A Marlin valve program at the feed that lays A0 (20 mm3/s), with its header."""
+    L = length(strokes)
+    feed = round(60 * 20 * L / A0)
+    print(name, L, feed, file=sys.stderr)
+    open(f"{OUT}/{name}.gcode", "w").write(gcode_strokes(
+        [f"Expert path for {P} on machines/marlin-dispenser.toml:"] + what
+        + [f"Valve 20 mm3/s; F{feed} lays about {20*L/(feed/60):.0f} mm3. Product origin at machine X60 Y60 Z10."],
+        strokes, feed))
+
+marlin("lines", lines, [
     "parallel lines about 4 mm apart, each its own stroke, all left to right: six across the",
-    "base, then four in each arm that stop 2 mm short of the notch.",
-    f"Valve 20 mm3/s; F{feed} lays about {20*L/(feed/60):.0f} mm3. Product origin at machine X60 Y60 Z10."], lines, feed))
+    "base, then four in each arm that stop 2 mm short of the notch."])
 
 # x: an X in each of the three rectangles (base, two arm tops), 2 mm in from their edges.
 xs = [[(12, 12), (48, 31)], [(12, 31), (48, 12)],
       [(12, 35), (22, 48)], [(12, 48), (22, 35)],
       [(38, 35), (48, 48)], [(38, 48), (48, 35)]]
-L = length(xs)
-feed = round(60 * 20 * L / A0)
-print("x", L, feed, file=sys.stderr)
-open(f"{OUT}/x.gcode", "w").write(gcode_strokes([
-    f"Expert path for {P} on machines/marlin-dispenser.toml:",
+marlin("x", xs, [
     "an X in each of the U's three parts, the base and the two arm tops, 2 mm in from",
-    "their edges; six strokes.",
-    f"Valve 20 mm3/s; F{feed} lays about {20*L/(feed/60):.0f} mm3. Product origin at machine X60 Y60 Z10."], xs, feed))
+    "their edges; six strokes."])
 
 # dots: 6.67 mm pitch over the U.
 p = 20 / 3
