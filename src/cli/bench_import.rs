@@ -8,8 +8,8 @@
 //! then the as-run path); the plain one also by the parser alone. The
 //! baseline, timed in the same run, tokenizes the plain program's words
 //! and parses their numbers with `str::parse`, which no reader can beat:
-//! the import's speed is given as a ratio to it, so that a busy machine
-//! does not hide a change.
+//! the import's speed is given as a ratio to it (of thread CPU time where
+//! it can be read), so that a busy machine does not hide a change.
 
 use super::{Outcome, inputs};
 use anyhow::{Result, bail};
@@ -164,16 +164,21 @@ pub fn run(args: Args) -> Result<Outcome> {
     let (loop_read, loop_s, loop_cpu) = timed(|| read_program(&looped, &profile, f64::INFINITY));
     let (loop_import, _) = loop_read?;
     let blocks = loop_import.summary.blocks_executed;
-    let ratio = |s: f64| s / base_s;
+    // Thread CPU time where it can be read: a busy machine inflates wall time
+    // unevenly between the baseline and the reader.
+    let ratio = |wall: f64, cpu: Option<f64>| match (cpu, base_cpu) {
+        (Some(c), Some(b)) if b > 0.0 => c / b,
+        _ => wall / base_s,
+    };
     if args.json {
         println!(
             "{}",
             serde_json::json!({
                 "machine": profile.name,
                 "baseline": {"lines": lines, "words": words, "seconds": base_s, "cpu_seconds": base_cpu},
-                "parse": {"lines": lines, "seconds": parse_s, "cpu_seconds": parse_cpu, "ratio": ratio(parse_s)},
-                "plain": {"lines": lines, "moves": plain_import.moves.len(), "seconds": plain_s, "cpu_seconds": plain_cpu, "ratio": ratio(plain_s), "target_seconds": 2.0},
-                "loop": {"blocks_executed": blocks, "moves": loop_import.moves.len(), "seconds": loop_s, "cpu_seconds": loop_cpu, "ratio": ratio(loop_s), "target_seconds": 3.0},
+                "parse": {"lines": lines, "seconds": parse_s, "cpu_seconds": parse_cpu, "ratio": ratio(parse_s, parse_cpu)},
+                "plain": {"lines": lines, "moves": plain_import.moves.len(), "seconds": plain_s, "cpu_seconds": plain_cpu, "ratio": ratio(plain_s, plain_cpu), "target_seconds": 2.0},
+                "loop": {"blocks_executed": blocks, "moves": loop_import.moves.len(), "seconds": loop_s, "cpu_seconds": loop_cpu, "ratio": ratio(loop_s, loop_cpu), "target_seconds": 3.0},
             })
         );
         return Ok(Outcome::Ok);
@@ -191,19 +196,19 @@ pub fn run(args: Args) -> Result<Outcome> {
     println!(
         "  parse alone: {parse_s:.3} s{} = {:.1}× the baseline",
         cpu(parse_cpu),
-        ratio(parse_s)
+        ratio(parse_s, parse_cpu)
     );
     println!(
         "  plain program, {lines} lines, {} moves: {plain_s:.3} s{} = {:.1}× the baseline (target < 2 s)",
         plain_import.moves.len(),
         cpu(plain_cpu),
-        ratio(plain_s)
+        ratio(plain_s, plain_cpu)
     );
     println!(
         "  O-word loop, {blocks} blocks executed, {} moves: {loop_s:.3} s{} = {:.1}× the baseline (target < 3 s)",
         loop_import.moves.len(),
         cpu(loop_cpu),
-        ratio(loop_s)
+        ratio(loop_s, loop_cpu)
     );
     Ok(Outcome::Ok)
 }
