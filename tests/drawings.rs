@@ -509,7 +509,8 @@ mod written_back {
 }
 
 mod cli {
-    //! `product from-dxf`, `import DRAWING.dxf` and `evaluate`'s regions.
+    //! `product from-dxf`, `import DRAWING.dxf`, and the coverage per region
+    //! of `evaluate`, `compare`, `render` and `optimize`.
     use super::*;
     use std::process::Command;
 
@@ -744,5 +745,82 @@ mod cli {
         }
         // The same path on both sides: the same coverage per region.
         assert_eq!(json["expert"]["regions"], json["optimized"]["regions"]);
+    }
+
+    /// `optimize` gives the coverage per region in `best.json` exactly as
+    /// `evaluate --json` gives it for the same path, lists it in the report
+    /// and draws each region's dry cells in the report and `best.svg`.
+    #[test]
+    fn optimize_gives_coverage_per_named_region_as_evaluate_does() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("opt");
+        let product = sample("f-dxf-baseplate.toml");
+        let run = timplan(&[
+            "optimize",
+            &product,
+            "--runs",
+            "1",
+            "--evals",
+            "30",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            run.status.code().is_some_and(|c| c <= 1),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let best_file = out.join("best.json");
+        let best: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&best_file).unwrap()).unwrap();
+        let evaluated = timplan(&["evaluate", &product, best_file.to_str().unwrap(), "--json"]);
+        assert!(evaluated.status.success());
+        let evaluated: serde_json::Value = serde_json::from_slice(&evaluated.stdout).unwrap();
+        assert_eq!(best["regions"], evaluated["regions"]);
+        let regions = best["regions"].as_array().unwrap();
+        assert_eq!(regions.len(), 2);
+        let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+        let svg = std::fs::read_to_string(out.join("best.svg")).unwrap();
+        assert!(html.contains("<h2>Coverage per cooling region</h2>"));
+        for r in regions {
+            let name = r["name"].as_str().unwrap();
+            assert!(html.contains(&format!("<td>{name}</td>")), "{name}");
+        }
+        for doc in [&html, &svg] {
+            assert!(doc.contains("Left dry at gap"));
+        }
+    }
+
+    #[test]
+    fn render_draws_each_regions_dry_cells() {
+        let dir = tempfile::tempdir().unwrap();
+        let svg = dir.path().join("f.svg");
+        let expert = FsPath::new(env!("CARGO_MANIFEST_DIR"))
+            .join("samples/experts/f-dxf-baseplate/drawn.json");
+        let product = sample("f-dxf-baseplate.toml");
+        let run = timplan(&[
+            "render",
+            &product,
+            expert.to_str().unwrap(),
+            "-o",
+            svg.to_str().unwrap(),
+        ]);
+        assert!(run.status.success());
+        let svg = std::fs::read_to_string(&svg).unwrap();
+        let json = timplan(&["evaluate", &product, expert.to_str().unwrap(), "--json"]);
+        let json: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+        let dry: u64 = json["regions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["uncovered_cells"].as_u64().unwrap())
+            .sum();
+        assert!(dry > 0, "the drawn path leaves cells dry (coverage 91 %)");
+        assert!(
+            svg.contains(&format!("{dry} cells dry in ")),
+            "the panel counts what evaluate counts"
+        );
+        assert!(svg.contains("TIM: LWPOLYLINE #"), "labelled by the region's name");
     }
 }

@@ -147,6 +147,7 @@ fn row_colours(cool: &[f64], tab: &[f64]) -> Vec<[i32; 3]> {
         checkpoints: vec![],
         initial_voids: None,
         legend: vec![],
+        regions: vec![],
     };
     let elements = parse(&render_svg(&scene).unwrap()).unwrap();
     let panel = panels(&elements)[0];

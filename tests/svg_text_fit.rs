@@ -151,18 +151,21 @@ fn assert_fits(file: &std::path::Path) {
 #[test]
 fn render_of_every_sample_with_and_without_a_path_fits_its_text() {
     let dir = tempfile::tempdir().unwrap();
-    for name in [
-        "a-ecu-pad",
-        "b-power-module",
-        "c-l-shape",
-        "d-inverter-strip",
-        "e-split",
+    // F's regions carry long drawn names ("TIM: LWPOLYLINE #…"), which the
+    // panel of dry cells per region labels.
+    for (name, expert) in [
+        ("a-ecu-pad", "serpentine"),
+        ("b-power-module", "serpentine"),
+        ("c-l-shape", "serpentine"),
+        ("d-inverter-strip", "serpentine"),
+        ("e-split", "serpentine"),
+        ("f-dxf-baseplate", "drawn"),
     ] {
         let product = sample(&format!("{name}.toml"));
         let bare = dir.path().join(format!("{name}.svg"));
         timplan(&["render", &product, "-o", bare.to_str().unwrap()]);
         assert_fits(&bare);
-        let path = sample(&format!("experts/{name}/serpentine.json"));
+        let path = sample(&format!("experts/{name}/{expert}.json"));
         let with_path = dir.path().join(format!("{name}-path.svg"));
         timplan(&["render", &product, &path, "-o", with_path.to_str().unwrap()]);
         assert_fits(&with_path);

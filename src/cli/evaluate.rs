@@ -31,7 +31,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     inputs::print_warnings(&args.input.product, &model);
     let mut ws = model.workspace();
     let eval = model.evaluate(&path, &mut ws)?;
-    let regions = RegionMasks::new(&product).coverage(&ws.squeeze.checkpoints[0].m_comp);
+    let regions = super::picture::region_cover(&RegionMasks::new(&product), &ws);
     if args.json {
         let mut json = evaluation_json(&eval);
         json["model"] = options.routing.name().into();
@@ -48,8 +48,10 @@ pub fn run(args: Args) -> Result<Outcome> {
     Ok(Outcome::Ok)
 }
 
-/// `regions: [{name, coverage, area_mm2, uncovered_cells}]` (`spec/cad.md`,
-/// "Reporting"): coverage per cooling region at the widest gap.
+/// `regions: [{name, coverage, area_mm2, uncovered_cells, uncovered_mm2}]`
+/// (`spec/cad.md`, "Reporting"): coverage per cooling region at the widest
+/// gap; `uncovered_cells` counts the region's cells left dry, `uncovered_mm2`
+/// is the region's area in them.
 pub fn regions_json(regions: &[RegionCoverage]) -> serde_json::Value {
     regions
         .iter()
@@ -59,6 +61,7 @@ pub fn regions_json(regions: &[RegionCoverage]) -> serde_json::Value {
                 "coverage": r.coverage,
                 "area_mm2": r.area_mm2,
                 "uncovered_cells": r.uncovered_cells.len(),
+                "uncovered_mm2": r.uncovered_mm2,
             })
         })
         .collect()
@@ -72,11 +75,12 @@ pub fn regions_text(regions: &[RegionCoverage]) -> String {
     );
     for r in regions {
         out += &format!(
-            "    {:<28} {:>7.2} %   {:.3} mm², {} cells dry\n",
+            "    {:<28} {:>7.2} %   {:.3} mm², {} cells dry ({:.3} mm²)\n",
             r.name,
             100.0 * r.coverage,
             r.area_mm2,
-            r.uncovered_cells.len()
+            r.uncovered_cells.len(),
+            r.uncovered_mm2
         );
     }
     out

@@ -4,7 +4,7 @@
 
 use timplan::model::{Evaluation, Model, Workspace};
 use timplan::path::Path;
-use timplan::product::Product;
+use timplan::product::{Product, RegionCoverage, RegionMasks};
 use timplan::report::{self, CheckpointView, Scene};
 
 /// The report's view of an evaluation's metrics and terms.
@@ -66,7 +66,15 @@ pub fn scene<'a>(
         checkpoints,
         initial_voids: None,
         legend,
+        regions: Vec::new(),
     }
+}
+
+/// Coverage per cooling region of the evaluation in `ws`, at the widest
+/// checkpoint, where `spec/model.md §5` reads the total coverage
+/// (`spec/cad.md`, "Reporting").
+pub fn region_cover(masks: &RegionMasks, ws: &Workspace) -> Vec<RegionCoverage> {
+    masks.coverage(&ws.squeeze.checkpoints[0].m_comp)
 }
 
 fn product_legend(model: &Model) -> Vec<(String, String)> {

@@ -1,6 +1,7 @@
 //! `timplan render PRODUCT [PATH] -o FILE.svg`: the pictures an engineer
 //! looks at: target areas, path, initial deposit, the compressed coverage
-//! at each checkpoint with its voids, and the key metrics.
+//! at each checkpoint with its voids, the cooling cells left dry per
+//! region, and the key metrics.
 
 use super::model_choice::ModelChoice;
 use super::{Outcome, inputs, picture};
@@ -8,6 +9,7 @@ use anyhow::{Context, Result};
 use std::path::PathBuf;
 use timplan::fsio;
 use timplan::model::Model;
+use timplan::product::RegionMasks;
 use timplan::report;
 
 #[derive(clap::Args)]
@@ -47,7 +49,9 @@ pub fn run(args: Args) -> Result<Outcome> {
     let svg = match &path {
         Some(path) => {
             let eval = model.evaluate(path, &mut ws)?;
-            report::render_svg(&picture::scene(&product, &model, Some((path, &ws, &eval))))?
+            let mut scene = picture::scene(&product, &model, Some((path, &ws, &eval)));
+            scene.regions = picture::region_cover(&RegionMasks::new(&product), &ws);
+            report::render_svg(&scene)?
         }
         None => report::render_svg(&picture::scene(&product, &model, None))?,
     };

@@ -16,6 +16,8 @@ pub struct RegionCoverage {
     pub coverage: f64,
     /// Cells of the region (`M_r > 0`) left dry (`M_comp = 0`), flat indices.
     pub uncovered_cells: Vec<usize>,
+    /// The region's area in those cells, `Σ M_r · cell²` over them (mm²).
+    pub uncovered_mm2: f64,
 }
 
 /// Each cooling region's own mask, computed once per product.
@@ -46,6 +48,14 @@ impl RegionMasks {
             .map(|(name, mask)| {
                 let sum: f64 = mask.iter().sum();
                 let covered: f64 = mask.iter().zip(m_comp).map(|(m, c)| m * c).sum();
+                let uncovered_cells: Vec<usize> = mask
+                    .iter()
+                    .zip(m_comp)
+                    .enumerate()
+                    .filter(|(_, (m, c))| **m > 0.0 && **c == 0.0)
+                    .map(|(i, _)| i)
+                    .collect();
+                let dry: f64 = uncovered_cells.iter().map(|&i| mask[i]).sum();
                 RegionCoverage {
                     name: name.clone(),
                     area_mm2: sum * cell2,
@@ -54,13 +64,8 @@ impl RegionMasks {
                     } else {
                         0.0
                     },
-                    uncovered_cells: mask
-                        .iter()
-                        .zip(m_comp)
-                        .enumerate()
-                        .filter(|(_, (m, c))| **m > 0.0 && **c == 0.0)
-                        .map(|(i, _)| i)
-                        .collect(),
+                    uncovered_mm2: dry * cell2,
+                    uncovered_cells,
                 }
             })
             .collect()
@@ -85,9 +90,11 @@ mod tests {
         assert_eq!(got[0].coverage, 1.0);
         assert_eq!(got[0].area_mm2, 2.0);
         assert!(got[0].uncovered_cells.is_empty());
+        assert_eq!(got[0].uncovered_mm2, 0.0);
         assert_eq!(got[1].name, "cooling[1]");
         assert_eq!(got[1].area_mm2, 1.5);
         assert!((got[1].coverage - 0.25 / 1.5).abs() < 1e-15);
         assert_eq!(got[1].uncovered_cells, vec![3]);
+        assert_eq!(got[1].uncovered_mm2, 1.0);
     }
 }

@@ -9,6 +9,7 @@ use super::render::{render_svg, thumbnail_svg};
 use super::scene::{Scene, SceneError};
 use super::style::{html_escape, num, percent, sig};
 use super::table::Table;
+use crate::product::RegionCoverage;
 
 /// Criteria of a usable path (`spec/model.md §5`), shown beside the
 /// metrics. The model decides `converged`; these only label the table.
@@ -229,6 +230,15 @@ pub fn report_html(page: &ReportPage) -> Result<String, SceneError> {
     out.push_str("\n</div>\n<div class=\"row\">\n<section>\n<h2>Metrics</h2>\n");
     out.push_str(&metrics_html(&page.best_metrics));
     out.push_str("</section>\n");
+    if let (false, Some(widest)) = (page.best.regions.is_empty(), page.best.checkpoints.first()) {
+        out.push_str("<section>\n<h2>Coverage per cooling region</h2>\n");
+        out.push_str(&format!(
+            "<p>At gap {} mm, where coverage is read; the picture's last panel marks the cells left dry.</p>\n",
+            num(widest.gap_mm, 3)
+        ));
+        out.push_str(&regions_table(&page.best.regions).to_html());
+        out.push_str("</section>\n");
+    }
     if !page.runs.is_empty() {
         let histories: Vec<RunHistory> = page
             .runs
@@ -259,6 +269,29 @@ pub fn report_html(page: &ReportPage) -> Result<String, SceneError> {
         page.model_version
     ));
     Ok(out)
+}
+
+/// One row per cooling region: its area, coverage, and the cells (and the
+/// region's area in them) that no material reached (`spec/cad.md`).
+pub fn regions_table(regions: &[RegionCoverage]) -> Table {
+    let mut t = Table::new(&[
+        "cooling region",
+        "area",
+        "coverage",
+        "cells dry",
+        "area dry",
+    ])
+    .numbers_from(1);
+    for r in regions {
+        t.push([
+            r.name.clone(),
+            format!("{} mm²", num(r.area_mm2, 2)),
+            percent(r.coverage),
+            r.uncovered_cells.len().to_string(),
+            format!("{} mm²", num(r.uncovered_mm2, 2)),
+        ]);
+    }
+    t
 }
 
 /// The metrics table with met and unmet criteria coloured.

@@ -21,6 +21,7 @@
 mod axis;
 mod bars;
 mod chart;
+mod dry;
 mod frame;
 mod html;
 mod panels;

@@ -56,7 +56,7 @@ fn cell_colour(colour: Rgb) -> Option<Rgb> {
 
 /// The plot's ground: light grey where the view reaches past the grid (not
 /// modelled), white over the grid.
-fn background(scene: &Scene) -> Group {
+pub fn background(scene: &Scene) -> Group {
     let [x0, y0, x1, y1] = scene.view_mm();
     let [w, h] = scene.grid_extent_mm();
     let rect = |x: f64, y: f64, w: f64, h: f64, fill: &str| {
@@ -83,7 +83,7 @@ fn outlines(scene: &Scene, frame: &Frame, px_wide: f64) -> Group {
 }
 
 /// The domain's edge, dashed, where the grid sticks out past it.
-fn domain_edge(scene: &Scene, frame: &Frame) -> Option<Rectangle> {
+pub fn domain_edge(scene: &Scene, frame: &Frame) -> Option<Rectangle> {
     let [w, h] = scene.grid_extent_mm();
     let d = scene.domain;
     if d.width >= w - 1e-9 && d.height >= h - 1e-9 {

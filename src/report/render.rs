@@ -2,11 +2,12 @@
 //! deposit, one per checkpoint) with mm ticks, a colour key and the key
 //! metrics; and a small thumbnail of the same scene for tables.
 
+use super::dry;
 use super::frame::{Frame, label, mm_axes, px};
 use super::panels::{self, DEPOSIT_LEVELS};
 use super::scene::{Scene, SceneError};
 use super::style::{
-    BEAD, COOLING, FONT, FRAME, INITIAL_VOID, INK, MATERIAL, MATERIAL_MAX_OPACITY, MUTED,
+    BEAD, COOLING, DRY, FONT, FRAME, INITIAL_VOID, INK, MATERIAL, MATERIAL_MAX_OPACITY, MUTED,
     OUTSIDE_GRID, Rgb, TABOO, VOID, num, sequential, sig, text_width_px,
 };
 use svg::Document;
@@ -40,6 +41,7 @@ enum Content<'s> {
     Path,
     Deposit { v0: &'s [f64], max_v0: f64 },
     Checkpoint(usize),
+    Dry,
 }
 
 struct Panel<'s> {
@@ -99,6 +101,13 @@ fn panels_of<'s>(scene: &Scene<'s>) -> Vec<Panel<'s>> {
             title: format!("Squeezed to gap {} mm", num(cp.gap_mm, 3)),
             note,
             content: Content::Checkpoint(k),
+        });
+    }
+    if let (false, Some(widest)) = (scene.regions.is_empty(), scene.checkpoints.first()) {
+        out.push(Panel {
+            title: format!("Left dry at gap {} mm", num(widest.gap_mm, 3)),
+            note: dry::note(&scene.regions),
+            content: Content::Dry,
         });
     }
     out
@@ -221,6 +230,8 @@ fn draw_panel(scene: &Scene, panel: &Panel, frame: &Frame) -> Group {
             .set("fill", MUTED.hex()),
         );
     }
+    // Labels go over the plot, in page px, so that they are not mirrored.
+    let mut over_plot = None;
     let plot = match panel.content {
         Content::Targets => panels::targets(scene, frame),
         Content::Path => panels::path(scene, frame),
@@ -229,8 +240,16 @@ fn draw_panel(scene: &Scene, panel: &Panel, frame: &Frame) -> Group {
             panels::deposit(scene, v0, max_v0, frame)
         }
         Content::Checkpoint(k) => panels::checkpoint(scene, &scene.checkpoints[k], frame),
+        Content::Dry => {
+            over_plot = Some(dry::labels(scene, frame));
+            dry::plot(scene, frame)
+        }
     };
-    g.add(frame.plot(plot)).add(mm_axes(frame, TICK_FONT_PX))
+    g = g.add(frame.plot(plot)).add(mm_axes(frame, TICK_FONT_PX));
+    match over_plot {
+        Some(labels) => g.add(labels),
+        None => g,
+    }
 }
 
 /// The deposit's colour scale beside its plot: 0 at the bottom, `max_v0` at
@@ -310,6 +329,9 @@ fn legend_keys(scene: &Scene) -> Vec<(Rgb, &'static str)> {
             "squeezed material",
         ));
         keys.push((VOID, "void (trapped air)"));
+    }
+    if !scene.regions.is_empty() {
+        keys.push((DRY, "cooling cell left dry"));
     }
     keys
 }

@@ -3,7 +3,7 @@
 //! never calls the model; it draws what it is given.
 
 use crate::path::Path;
-use crate::product::{Domain, Grid, Region};
+use crate::product::{Domain, Grid, Region, RegionCoverage};
 
 /// The state at one checkpoint gap (`spec/model.md §3`).
 #[derive(Debug, Clone, Copy)]
@@ -39,6 +39,11 @@ pub struct Scene<'a> {
     pub initial_voids: Option<&'a [bool]>,
     /// Key metrics, `(name, value)`, shown under the panels.
     pub legend: Vec<(String, String)>,
+    /// Coverage per cooling region at the widest checkpoint (`spec/cad.md`,
+    /// "Reporting"), one per `cooling_regions`, in their order; when given,
+    /// a panel marks each region's cells left dry, labelled by its name.
+    /// Empty leaves that panel out.
+    pub regions: Vec<RegionCoverage>,
 }
 
 /// Why a scene cannot be drawn: its parts do not fit its grid.
@@ -61,6 +66,8 @@ pub enum SceneError {
     },
     #[error("scene \"{title}\": the grid is empty ({nx} × {ny} cells)")]
     EmptyGrid { title: String, nx: usize, ny: usize },
+    #[error("scene \"{title}\": the coverage per cooling region {what}")]
+    Regions { title: String, what: String },
 }
 
 impl Scene<'_> {
@@ -122,6 +129,38 @@ impl Scene<'_> {
                     nx,
                     ny,
                 });
+            }
+        }
+        self.check_regions()
+    }
+
+    fn check_regions(&self) -> Result<(), SceneError> {
+        if self.regions.is_empty() {
+            return Ok(());
+        }
+        let fail = |what: String| {
+            Err(SceneError::Regions {
+                title: self.title.to_string(),
+                what,
+            })
+        };
+        if self.checkpoints.is_empty() {
+            return fail("needs the checkpoint it was read at, and the scene has none".into());
+        }
+        if self.regions.len() != self.cooling_regions.len() {
+            return fail(format!(
+                "has {} entries for {} cooling regions",
+                self.regions.len(),
+                self.cooling_regions.len()
+            ));
+        }
+        let cells = self.cells();
+        for r in &self.regions {
+            if let Some(c) = r.uncovered_cells.iter().find(|c| **c >= cells) {
+                return fail(format!(
+                    "of \"{}\" names cell {c}, past the grid's {cells} cells",
+                    r.name
+                ));
             }
         }
         Ok(())

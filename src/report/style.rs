@@ -41,6 +41,8 @@ pub const PATH_INK: Rgb = Rgb(33, 33, 33);
 pub const MATERIAL: Rgb = Rgb(97, 97, 97);
 /// Trapped air after squeezing.
 pub const VOID: Rgb = Rgb(255, 214, 0);
+/// Cooling cells the material has not reached (coverage per region).
+pub const DRY: Rgb = Rgb(106, 27, 154);
 /// Trapped air right after dispensing.
 pub const INITIAL_VOID: Rgb = Rgb(255, 145, 0);
 pub const INK: Rgb = Rgb(33, 33, 33);

@@ -439,6 +439,7 @@ impl SmallScene {
                 ("coverage".into(), "91.7 %".into()),
                 ("overflow ratio".into(), "0.090".into()),
             ],
+            regions: vec![],
         }
     }
 }

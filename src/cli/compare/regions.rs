@@ -24,7 +24,7 @@ pub fn side_regions(
         .map_or(side.own_amount_mm3, |t| t.amount_mm3);
     let mut ws = model.workspace();
     model.evaluate_into(path, Some(amount), &mut ws)?;
-    Ok((amount, masks.coverage(&ws.squeeze.checkpoints[0].m_comp)))
+    Ok((amount, crate::cli::picture::region_cover(masks, &ws)))
 }
 
 /// `{amount_mm3, regions: [...]}` for one side's JSON.

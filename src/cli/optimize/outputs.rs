@@ -2,7 +2,7 @@
 //! pictures and report (`report`), the `--json` summary and the text one.
 
 use super::{OUTPUT_FILES, Optimized};
-use crate::cli::evaluate::{evaluation_json, fixed};
+use crate::cli::evaluate::{evaluation_json, fixed, regions_json};
 use anyhow::Result;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
@@ -12,7 +12,7 @@ use timplan::model::{Evaluation, MODEL_VERSION};
 use timplan::optimize::cmaes::Restarts;
 use timplan::optimize::runs::{RunResult, Runs, RunsConfig, Strategy};
 use timplan::path::Path;
-use timplan::product::Product;
+use timplan::product::{Product, RegionCoverage};
 
 /// The facts of one `optimize` call that every output repeats.
 pub struct RunInfo<'a> {
@@ -29,16 +29,16 @@ pub struct RunInfo<'a> {
 
 /// Writes every file of [`OUTPUT_FILES`] into `dir`, each atomically.
 pub fn write_all(dir: &FsPath, run: &RunInfo, optimized: &Optimized, force: bool) -> Result<()> {
-    let best = serde_json::to_string_pretty(&best_json(run, optimized))? + "\n";
+    let report = super::report::render(run, optimized)?;
+    let best = serde_json::to_string_pretty(&best_json(run, optimized, &report.regions))? + "\n";
     write_atomic(&dir.join(OUTPUT_FILES[0]), best.as_bytes(), force)?;
     write_atomic(
         &dir.join(OUTPUT_FILES[1]),
         runs_csv(optimized).as_bytes(),
         force,
     )?;
-    let (svg, html) = super::report::render(run, optimized)?;
-    write_atomic(&dir.join(OUTPUT_FILES[2]), svg.as_bytes(), force)?;
-    write_atomic(&dir.join(OUTPUT_FILES[3]), html.as_bytes(), force)?;
+    write_atomic(&dir.join(OUTPUT_FILES[2]), report.svg.as_bytes(), force)?;
+    write_atomic(&dir.join(OUTPUT_FILES[3]), report.html.as_bytes(), force)?;
     Ok(())
 }
 
@@ -160,8 +160,9 @@ fn areas_json(optimized: &Optimized, product: &Product) -> Option<Value> {
 }
 
 /// `best.json`: a `path.json` (readable by `timplan evaluate`) with the
-/// metrics, the run that produced it and the configuration as extra keys.
-pub fn best_json(run: &RunInfo, optimized: &Optimized) -> Value {
+/// metrics, the coverage per cooling region (as `evaluate --json` gives
+/// it), the run that produced it and the configuration as extra keys.
+pub fn best_json(run: &RunInfo, optimized: &Optimized, regions: &[RegionCoverage]) -> Value {
     let (path, evaluation) = best_path(optimized);
     let mut value = strokes_json(path);
     let Some(map) = value.as_object_mut() else {
@@ -171,6 +172,7 @@ pub fn best_json(run: &RunInfo, optimized: &Optimized) -> Value {
     map.insert("model_version".into(), json!(MODEL_VERSION));
     map.insert("converged".into(), json!(evaluation.metrics.converged));
     map.insert("metrics".into(), evaluation_json(evaluation));
+    map.insert("regions".into(), regions_json(regions));
     match optimized {
         Optimized::Whole(runs) => {
             map.insert("run".into(), run_json(runs.best()));

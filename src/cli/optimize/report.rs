@@ -4,13 +4,13 @@
 
 use super::Optimized;
 use super::outputs::{RunInfo, best_path, restarts_name, strategy_text};
-use crate::cli::picture::metrics;
+use crate::cli::picture::{metrics, region_cover};
 use anyhow::Result;
 use timplan::model::{Evaluation, Model, ModelOptions, Workspace};
 use timplan::optimize::runs::{RunResult, Runs};
 use timplan::path::Path;
-use timplan::product::Product;
-use timplan::report::{self, CheckpointView, ReportPage, RunEntry, Scene};
+use timplan::product::{Product, RegionCoverage, RegionMasks};
+use timplan::report::{self, ReportPage, RunEntry, Scene};
 
 /// A path evaluated on a product, with the grids kept for its picture.
 struct Picture<'a> {
@@ -36,31 +36,10 @@ impl<'a> Picture<'a> {
     }
 
     fn scene(&self, title: &'a str) -> Scene<'_> {
-        Scene {
-            title,
-            grid: self.model.grid,
-            domain: self.product.domain,
-            cool: &self.model.masks.cool,
-            tab: &self.model.masks.tab,
-            cooling_regions: &self.product.cooling,
-            taboo_regions: &self.product.taboo,
-            path: Some(self.path),
-            bead_width_mm: self.product.process.bead_width_mm,
-            deposit: Some(&self.ws.v0),
-            checkpoints: self
-                .ws
-                .squeeze
-                .checkpoints
-                .iter()
-                .map(|c| CheckpointView {
-                    gap_mm: c.gap_mm,
-                    coverage: &c.m_comp,
-                    voids: &c.voids,
-                })
-                .collect(),
-            initial_voids: None,
-            legend: metrics(&self.evaluation).legend(),
-        }
+        let evaluated = Some((self.path, &self.ws, &self.evaluation));
+        let mut scene = crate::cli::picture::scene(self.product, &self.model, evaluated);
+        scene.title = title;
+        scene
     }
 }
 
@@ -91,12 +70,27 @@ fn areas<'a>(run: &RunInfo<'a>, optimized: &'a Optimized) -> Vec<AreaRuns<'a>> {
     }
 }
 
-/// `best.svg` and `report.html`, as text.
-pub fn render(run: &RunInfo, optimized: &Optimized) -> Result<(String, String)> {
+/// What the report shows, as text, and the selected path's coverage per
+/// cooling region (for `best.json`).
+pub struct Rendered {
+    pub svg: String,
+    pub html: String,
+    pub regions: Vec<RegionCoverage>,
+}
+
+/// `best.svg` and `report.html`: the selected path's picture, with its
+/// cooling cells left dry per region (`spec/cad.md`, "Reporting").
+pub fn render(run: &RunInfo, optimized: &Optimized) -> Result<Rendered> {
     let (path, _) = best_path(optimized);
     let best = Picture::new(run.product, path)?;
     let title = run.product.name.as_str();
-    let svg = report::render_svg(&best.scene(title))?;
+    let regions = region_cover(&RegionMasks::new(run.product), &best.ws);
+    let best_scene = || {
+        let mut scene = best.scene(title);
+        scene.regions = regions.clone();
+        scene
+    };
+    let svg = report::render_svg(&best_scene())?;
 
     let areas = areas(run, optimized);
     // Every run's best path, evaluated again for its thumbnail.
@@ -145,11 +139,12 @@ pub fn render(run: &RunInfo, optimized: &Optimized) -> Result<(String, String)> 
         product: title,
         model_version: timplan::model::MODEL_VERSION,
         summary: summary(run, optimized),
-        best: best.scene(title),
+        best: best_scene(),
         best_metrics: metrics(&best.evaluation),
         runs: entries,
     };
-    Ok((svg, report::report_html(&page)?))
+    let html = report::report_html(&page)?;
+    Ok(Rendered { svg, html, regions })
 }
 
 fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
