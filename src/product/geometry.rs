@@ -14,7 +14,7 @@ use geo::{
     Area, BooleanOps, Coord, Intersects, Line, LineString, Polygon, PreparedGeometry, Rect, Relate,
 };
 
-use super::raster::{ring_area_in_box, ring_in_box};
+use super::clip::{ring_area_in_box, ring_in_box};
 use super::{Circle, Region};
 use crate::geom::{Point, dist, polyline_length, ring_signed_area};
 

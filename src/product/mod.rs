@@ -2,6 +2,7 @@
 //! (`spec/model.md §1`). A product is plain data, read from `product.toml`
 //! and validated on load; `raster` turns its regions into grid masks.
 
+mod clip;
 pub mod drawing;
 mod geometry;
 mod parse;

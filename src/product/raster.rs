@@ -1,11 +1,12 @@
 //! Grid masks by exact polygon clipping (`spec/model.md §1`).
 //!
 //! Each ring is clipped against every cell square it may touch
-//! (Sutherland–Hodgman against a convex box). The clipped ring may carry
+//! (Sutherland–Hodgman against a convex box, `clip`). The clipped ring may carry
 //! degenerate bridge edges where a concave ring leaves and re-enters the
 //! box, but those cancel in the shoelace sum, so its signed area is exactly
 //! the area of ring ∩ box: CCW outer rings add, CW holes subtract.
 
+use super::clip::{Bands, Side, clip_band, signed_area_about};
 use super::geometry::ring_bounds;
 use super::{Domain, Product, Region};
 use crate::geom::Point;
@@ -117,19 +118,21 @@ pub fn snap(fraction: f64) -> f64 {
 }
 
 /// Adds the signed area of `ring ∩ cell` to every cell of the ring's
-/// bounding box. Each row's strip is clipped once, then cut into cells.
+/// bounding box. Each row's strip is cut from the ring's edges that reach
+/// the row, then each cell from the strip's edges that reach its column
+/// (`clip::clip_band`), so a long outline is not clipped whole per cell.
 fn add_ring_area(grid: Grid, ring: &[Point], area_mm2: &mut [f64]) {
     let [_, ymin, _, ymax] = ring_bounds(ring);
     let Some((iy0, iy1)) = cell_span(ymin, ymax, grid.cell, grid.ny) else {
         return;
     };
+    let (mut rows, mut columns) = (Bands::default(), Bands::default());
+    rows.build(ring, 1, grid.cell, iy0, iy1);
     let mut strip = Vec::with_capacity(ring.len() + 8);
-    let mut scratch = Vec::with_capacity(ring.len() + 8);
     let mut piece = Vec::with_capacity(ring.len() + 8);
     for iy in iy0..=iy1 {
         let (y0, y1) = (iy as f64 * grid.cell, (iy + 1) as f64 * grid.cell);
-        clip(ring, &mut scratch, Side::Above(y0));
-        clip(&scratch, &mut strip, Side::Below(y1));
+        clip_band(ring, rows.of(iy), Side::Above(y0), Side::Below(y1), &mut strip);
         if strip.len() < 3 {
             continue;
         }
@@ -137,10 +140,10 @@ fn add_ring_area(grid: Grid, ring: &[Point], area_mm2: &mut [f64]) {
         let Some((ix0, ix1)) = cell_span(xmin, xmax, grid.cell, grid.nx) else {
             continue;
         };
+        columns.build(&strip, 0, grid.cell, ix0, ix1);
         for ix in ix0..=ix1 {
             let (x0, x1) = (ix as f64 * grid.cell, (ix + 1) as f64 * grid.cell);
-            clip(&strip, &mut scratch, Side::Right(x0));
-            clip(&scratch, &mut piece, Side::Left(x1));
+            clip_band(&strip, columns.of(ix), Side::Right(x0), Side::Left(x1), &mut piece);
             if piece.len() >= 3 {
                 area_mm2[grid.index(ix, iy)] += signed_area_about(&piece, [x0, y0]);
             }
@@ -155,94 +158,6 @@ fn cell_span(lo: f64, hi: f64, cell: f64, n: usize) -> Option<(usize, usize)> {
     (first <= last).then_some((first as usize, last as usize))
 }
 
-/// A half-plane bounded by an axis-parallel line: the side that is kept.
-#[derive(Clone, Copy)]
-enum Side {
-    /// `x ≥ value`
-    Right(f64),
-    /// `x ≤ value`
-    Left(f64),
-    /// `y ≥ value`
-    Above(f64),
-    /// `y ≤ value`
-    Below(f64),
-}
-
-impl Side {
-    /// Signed distance into the kept side (≥ 0 is kept).
-    fn depth(self, p: Point) -> f64 {
-        match self {
-            Side::Right(v) => p[0] - v,
-            Side::Left(v) => v - p[0],
-            Side::Above(v) => p[1] - v,
-            Side::Below(v) => v - p[1],
-        }
-    }
-
-    /// Where segment `a`–`b` crosses the boundary line, with the crossing
-    /// coordinate set exactly on the line.
-    fn crossing(self, a: Point, b: Point) -> Point {
-        let (da, db) = (self.depth(a), self.depth(b));
-        let t = da / (da - db);
-        let lerp = |u: f64, v: f64| u + t * (v - u);
-        match self {
-            Side::Right(v) | Side::Left(v) => [v, lerp(a[1], b[1])],
-            Side::Above(v) | Side::Below(v) => [lerp(a[0], b[0]), v],
-        }
-    }
-}
-
-/// Sutherland–Hodgman: `ring` cut to one half-plane, written into `out`.
-fn clip(ring: &[Point], out: &mut Vec<Point>, side: Side) {
-    out.clear();
-    let Some(&last) = ring.last() else { return };
-    let mut prev = last;
-    let mut prev_in = side.depth(prev) >= 0.0;
-    for &p in ring {
-        let p_in = side.depth(p) >= 0.0;
-        if p_in != prev_in {
-            out.push(side.crossing(prev, p));
-        }
-        if p_in {
-            out.push(p);
-        }
-        prev = p;
-        prev_in = p_in;
-    }
-}
-
-/// Signed area of `ring ∩ box`, box `[xmin, ymin, xmax, ymax]`, mm².
-pub fn ring_area_in_box(ring: &[Point], b: [f64; 4]) -> f64 {
-    signed_area_about(&ring_in_box(ring, b), [b[0], b[1]])
-}
-
-/// `ring` clipped to the box `[xmin, ymin, xmax, ymax]` (Sutherland–
-/// Hodgman): exactly `ring ∩ box` when the ring is convex; a concave ring
-/// may keep degenerate bridge edges along the box (see the module doc).
-pub fn ring_in_box(ring: &[Point], b: [f64; 4]) -> Vec<Point> {
-    let (mut one, mut two) = (Vec::new(), Vec::new());
-    clip(ring, &mut one, Side::Right(b[0]));
-    clip(&one, &mut two, Side::Left(b[2]));
-    clip(&two, &mut one, Side::Above(b[1]));
-    clip(&one, &mut two, Side::Below(b[3]));
-    two
-}
-
-/// Shoelace area with coordinates taken relative to `origin` (the cell's
-/// corner), which keeps the rounding error relative to the cell, not the
-/// domain.
-fn signed_area_about(ring: &[Point], origin: Point) -> f64 {
-    let n = ring.len();
-    let mut twice = 0.0;
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[(i + 1) % n]);
-        let (ax, ay) = (a[0] - origin[0], a[1] - origin[1]);
-        let (bx, by) = (b[0] - origin[0], b[1] - origin[1]);
-        twice += ax * by - bx * ay;
-    }
-    0.5 * twice
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -255,6 +170,80 @@ mod tests {
             text += &format!("[[cooling]]\n{outer}\n");
         }
         Product::from_toml_str(&text, "test.toml").unwrap()
+    }
+
+    /// The masks' first form: each row's strip clipped from the whole ring,
+    /// each cell from the whole strip (`clip` four times per cell).
+    fn whole_ring_areas(grid: Grid, ring: &[Point]) -> Vec<f64> {
+        use crate::product::clip::clip;
+        let mut area = vec![0.0; grid.len()];
+        let [_, ymin, _, ymax] = ring_bounds(ring);
+        let Some((iy0, iy1)) = cell_span(ymin, ymax, grid.cell, grid.ny) else {
+            return area;
+        };
+        let (mut strip, mut scratch, mut piece) = (Vec::new(), Vec::new(), Vec::new());
+        for iy in iy0..=iy1 {
+            let (y0, y1) = (iy as f64 * grid.cell, (iy + 1) as f64 * grid.cell);
+            clip(ring, &mut scratch, Side::Above(y0));
+            clip(&scratch, &mut strip, Side::Below(y1));
+            if strip.len() < 3 {
+                continue;
+            }
+            let [xmin, _, xmax, _] = ring_bounds(&strip);
+            let Some((ix0, ix1)) = cell_span(xmin, xmax, grid.cell, grid.nx) else {
+                continue;
+            };
+            for ix in ix0..=ix1 {
+                let (x0, x1) = (ix as f64 * grid.cell, (ix + 1) as f64 * grid.cell);
+                clip(&strip, &mut scratch, Side::Right(x0));
+                clip(&scratch, &mut piece, Side::Left(x1));
+                if piece.len() >= 3 {
+                    area[grid.index(ix, iy)] += signed_area_about(&piece, [x0, y0]);
+                }
+            }
+        }
+        area
+    }
+
+    #[test]
+    fn band_sweep_gives_the_whole_ring_clips_areas_to_the_bit() {
+        // Wavy stars (concave, some vertices on grid lines, some past the
+        // grid), both orientations, on grids of several cells.
+        let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..60 {
+            let cell = [1.0, 0.37, 0.5, 0.8, 2.0][case % 5];
+            let grid = Grid { nx: 23, ny: 17, cell };
+            let n = 3 + (next() * 400.0) as usize;
+            let (cx, cy) = (next() * 23.0 * cell, next() * 17.0 * cell);
+            let r0 = (1.0 + next() * 10.0) * cell;
+            let waves = 1.0 + (next() * 12.0).floor();
+            let mut ring: Vec<Point> = (0..n)
+                .map(|k| {
+                    let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+                    let r = r0 * (1.0 + 0.4 * (waves * a).sin() * next());
+                    let mut p = [cx + r * a.cos(), cy + r * a.sin()];
+                    if next() < 0.2 {
+                        p[k % 2] = (p[k % 2] / cell).round() * cell;
+                    }
+                    p
+                })
+                .collect();
+            if case % 2 == 1 {
+                ring.reverse();
+            }
+            let mut area = vec![0.0; grid.len()];
+            add_ring_area(grid, &ring, &mut area);
+            let want = whole_ring_areas(grid, &ring);
+            for (c, (a, w)) in area.iter().zip(&want).enumerate() {
+                assert_eq!(a.to_bits(), w.to_bits(), "case {case}, cell {c}: {a} vs {w}");
+            }
+        }
     }
 
     #[test]
