@@ -821,6 +821,9 @@ mod cli {
             svg.contains(&format!("{dry} cells dry in ")),
             "the panel counts what evaluate counts"
         );
-        assert!(svg.contains("TIM: LWPOLYLINE #"), "labelled by the region's name");
+        assert!(
+            svg.contains("TIM: LWPOLYLINE #"),
+            "labelled by the region's name"
+        );
     }
 }

@@ -54,22 +54,27 @@ impl Side {
     }
 }
 
+/// One step of Sutherland–Hodgman: the edge from `prev` (kept or not) to
+/// `p` writes its crossing and `p` if kept; returns whether `p` is kept.
+fn step(side: Side, prev: Point, prev_in: bool, p: Point, out: &mut Vec<Point>) -> bool {
+    let p_in = side.keeps(p);
+    if p_in != prev_in {
+        out.push(side.crossing(prev, p));
+    }
+    if p_in {
+        out.push(p);
+    }
+    p_in
+}
+
 /// Sutherland–Hodgman: `ring` cut to one half-plane, written into `out`.
 pub fn clip(ring: &[Point], out: &mut Vec<Point>, side: Side) {
     out.clear();
     let Some(&last) = ring.last() else { return };
-    let mut prev = last;
-    let mut prev_in = side.keeps(prev);
+    let (mut prev, mut prev_in) = (last, side.keeps(last));
     for &p in ring {
-        let p_in = side.keeps(p);
-        if p_in != prev_in {
-            out.push(side.crossing(prev, p));
-        }
-        if p_in {
-            out.push(p);
-        }
+        prev_in = step(side, prev, prev_in, p, out);
         prev = p;
-        prev_in = p_in;
     }
 }
 
@@ -94,19 +99,14 @@ pub fn clip_band(ring: &[Point], edges: &[u32], lo: Side, hi: Side, out: &mut Ve
         let k = k as usize;
         let (a, b) = (ring[(k + n - 1) % n], ring[k]);
         let (a_lo, b_lo) = (lo.keeps(a), lo.keeps(b));
-        // What `clip(hi)` has seen last: `a`, or a crossing of `lo`.
-        let (mut prev, mut prev_hi) = if a_lo { (a, hi.keeps(a)) } else { (a, true) };
+        // What `clip(hi)` has seen last: `a`, or else a crossing of `lo`,
+        // kept by `hi` (its position is then never read: the edge's first
+        // point is also on `lo`'s line, kept too, so no crossing is cut).
+        let (mut prev, mut prev_hi) = (a, !a_lo || hi.keeps(a));
         let crossing = (a_lo != b_lo).then(|| lo.crossing(a, b));
         for q in crossing.into_iter().chain(b_lo.then_some(b)) {
-            let q_hi = hi.keeps(q);
-            if q_hi != prev_hi {
-                out.push(hi.crossing(prev, q));
-            }
-            if q_hi {
-                out.push(q);
-            }
+            prev_hi = step(hi, prev, prev_hi, q, out);
             prev = q;
-            prev_hi = q_hi;
         }
     }
 }

@@ -132,7 +132,13 @@ fn add_ring_area(grid: Grid, ring: &[Point], area_mm2: &mut [f64]) {
     let mut piece = Vec::with_capacity(ring.len() + 8);
     for iy in iy0..=iy1 {
         let (y0, y1) = (iy as f64 * grid.cell, (iy + 1) as f64 * grid.cell);
-        clip_band(ring, rows.of(iy), Side::Above(y0), Side::Below(y1), &mut strip);
+        clip_band(
+            ring,
+            rows.of(iy),
+            Side::Above(y0),
+            Side::Below(y1),
+            &mut strip,
+        );
         if strip.len() < 3 {
             continue;
         }
@@ -143,7 +149,13 @@ fn add_ring_area(grid: Grid, ring: &[Point], area_mm2: &mut [f64]) {
         columns.build(&strip, 0, grid.cell, ix0, ix1);
         for ix in ix0..=ix1 {
             let (x0, x1) = (ix as f64 * grid.cell, (ix + 1) as f64 * grid.cell);
-            clip_band(&strip, columns.of(ix), Side::Right(x0), Side::Left(x1), &mut piece);
+            clip_band(
+                &strip,
+                columns.of(ix),
+                Side::Right(x0),
+                Side::Left(x1),
+                &mut piece,
+            );
             if piece.len() >= 3 {
                 area_mm2[grid.index(ix, iy)] += signed_area_about(&piece, [x0, y0]);
             }
@@ -218,7 +230,11 @@ mod tests {
         };
         for case in 0..60 {
             let cell = [1.0, 0.37, 0.5, 0.8, 2.0][case % 5];
-            let grid = Grid { nx: 23, ny: 17, cell };
+            let grid = Grid {
+                nx: 23,
+                ny: 17,
+                cell,
+            };
             let n = 3 + (next() * 400.0) as usize;
             let (cx, cy) = (next() * 23.0 * cell, next() * 17.0 * cell);
             let r0 = (1.0 + next() * 10.0) * cell;
@@ -241,7 +257,11 @@ mod tests {
             add_ring_area(grid, &ring, &mut area);
             let want = whole_ring_areas(grid, &ring);
             for (c, (a, w)) in area.iter().zip(&want).enumerate() {
-                assert_eq!(a.to_bits(), w.to_bits(), "case {case}, cell {c}: {a} vs {w}");
+                assert_eq!(
+                    a.to_bits(),
+                    w.to_bits(),
+                    "case {case}, cell {c}: {a} vs {w}"
+                );
             }
         }
     }

@@ -26,13 +26,13 @@ pub fn note(regions: &[RegionCoverage]) -> String {
         .iter()
         .filter(|r| !r.uncovered_cells.is_empty())
         .count();
+    let plural = |n: usize, word: &str| format!("{n} {word}{}", if n == 1 { "" } else { "s" });
     match cells {
         0 => "no cooling cell left dry".into(),
-        1 => "1 cell dry in 1 region".into(),
         n => format!(
-            "{n} cells dry in {short} of {} region{}",
-            regions.len(),
-            if regions.len() == 1 { "" } else { "s" }
+            "{} dry in {short} of {}",
+            plural(n, "cell"),
+            plural(regions.len(), "region")
         ),
     }
 }
@@ -142,7 +142,11 @@ mod tests {
             uncovered_cells: cells,
         };
         assert_eq!(note(&[region(vec![])]), "no cooling cell left dry");
-        assert_eq!(note(&[region(vec![3]), region(vec![])]), "1 cell dry in 1 region");
+        assert_eq!(note(&[region(vec![3])]), "1 cell dry in 1 of 1 region");
+        assert_eq!(
+            note(&[region(vec![3]), region(vec![])]),
+            "1 cell dry in 1 of 2 regions"
+        );
         assert_eq!(
             note(&[region(vec![3, 4]), region(vec![]), region(vec![9])]),
             "3 cells dry in 2 of 3 regions"

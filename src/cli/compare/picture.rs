@@ -1,14 +1,15 @@
 //! The comparison picture: the expert's and the optimized path's scenes
 //! side by side (two panels a row each), each evaluated at the amount that reaches the target
-//! coverage (at its own amount when it cannot), and both coverage curves
-//! below them with the target and the amounts that reach it.
+//! coverage (at its own amount when it cannot), each with its cooling
+//! cells left dry per region, and both coverage curves below them with the
+//! target and the amounts that reach it.
 
 use super::Input;
 use anyhow::Result;
 use svg::node::element::{Circle, Group, Line, Polyline, Rectangle, Text};
 use timplan::model::Model;
 use timplan::optimize::compare::{CURVE_END, CURVE_START, Comparison, Side};
-use timplan::product::Product;
+use timplan::product::{Product, RegionMasks};
 use timplan::report::render_svg_in_rows;
 use timplan::report::style::{FONT, FRAME, GRID_LINE, INK, MUTED, PALETTE, num};
 
@@ -86,6 +87,7 @@ fn side_svg(
     let title = format!("{name}: {file}, {when}");
     let mut scene = crate::cli::picture::scene(product, model, Some((&input.path, &ws, &eval)));
     scene.title = &title;
+    scene.regions = crate::cli::picture::region_cover(&RegionMasks::new(product), &ws);
     Ok(render_svg_in_rows(&scene, PANELS_PER_ROW)?)
 }
 
