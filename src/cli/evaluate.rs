@@ -56,7 +56,7 @@ pub fn run(args: Args) -> Result<Outcome> {
             (eval, Some(score))
         }
     };
-    let regions = RegionMasks::new(&product).coverage(&ws.squeeze.checkpoints[0].m_comp);
+    let regions = super::picture::region_cover(&RegionMasks::new(&product), &ws);
     if args.json {
         let mut json = evaluation_json(&eval);
         if let Some(m) = &machine {
@@ -91,8 +91,10 @@ pub fn run(args: Args) -> Result<Outcome> {
     Ok(Outcome::Ok)
 }
 
-/// `regions: [{name, coverage, area_mm2, uncovered_cells}]` (`spec/cad.md`,
-/// "Reporting"): coverage per cooling region at the widest gap.
+/// `regions: [{name, coverage, area_mm2, uncovered_cells, uncovered_mm2}]`
+/// (`spec/cad.md`, "Reporting"): coverage per cooling region at the widest
+/// gap; `uncovered_cells` counts the region's cells left dry, `uncovered_mm2`
+/// is the region's area in them.
 pub fn regions_json(regions: &[RegionCoverage]) -> serde_json::Value {
     regions
         .iter()
@@ -102,6 +104,7 @@ pub fn regions_json(regions: &[RegionCoverage]) -> serde_json::Value {
                 "coverage": r.coverage,
                 "area_mm2": r.area_mm2,
                 "uncovered_cells": r.uncovered_cells.len(),
+                "uncovered_mm2": r.uncovered_mm2,
             })
         })
         .collect()
@@ -115,11 +118,12 @@ pub fn regions_text(regions: &[RegionCoverage]) -> String {
     );
     for r in regions {
         out += &format!(
-            "    {:<28} {:>7.2} %   {:.3} mm², {} cells dry\n",
+            "    {:<28} {:>7.2} %   {:.3} mm², {} cells dry ({:.3} mm²)\n",
             r.name,
             100.0 * r.coverage,
             r.area_mm2,
-            r.uncovered_cells.len()
+            r.uncovered_cells.len(),
+            r.uncovered_mm2
         );
     }
     out
