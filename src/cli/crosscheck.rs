@@ -10,11 +10,11 @@ use super::{Outcome, inputs, picture};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 use timplan::fsio;
-use timplan::model::crosscheck::Crosscheck;
-use timplan::model::{Evaluation, MODEL_VERSION, Model, Workspace};
+use timplan::model::crosscheck::{self, Both, Crosscheck};
+use timplan::model::{Evaluation, MODEL_VERSION, Model};
 use timplan::path::Path;
 use timplan::product::Product;
-use timplan::report::{self, CheckpointView};
+use timplan::report::{self, CheckpointTitle, CheckpointView};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -39,11 +39,14 @@ pub fn run(args: Args) -> Result<Outcome> {
             &[args.input.product.as_path(), args.input.path.as_path()],
         )?;
     }
-    let both = Both::evaluate(&product, &path)?;
-    let (heuristic, h_ws, s_ws) = (&both.heuristic, &both.h_ws, &both.s_ws);
-    let (h, s, check) = (both.h, both.s, both.check.clone());
+    let checked = Crosschecked::evaluate(&product, &path)?;
+    let heuristic = &checked.heuristic;
+    let Both {
+        h_ws, s_ws, h, s, ..
+    } = &checked.both;
+    let (h, s, check) = (*h, *s, checked.both.check.clone());
     if args.json {
-        let mut json = both.json();
+        let mut json = checked.json();
         json["model_version"] = MODEL_VERSION.into();
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
@@ -92,7 +95,24 @@ pub fn run(args: Args) -> Result<Outcome> {
             });
         }
         scene.legend = legend(&check, &h, &s);
-        let svg = report::render_svg(&scene)?;
+        let gap = |prefix: &str, cp: &timplan::model::Checkpoint| CheckpointTitle {
+            title: format!("{prefix} gap {} mm", report::style::num(cp.gap_mm, 3)),
+            marked: ["void cell", "void cells"],
+        };
+        let titles: Vec<CheckpointTitle> = (h_ws.squeeze.checkpoints.iter())
+            .map(|cp| gap("Heuristic, squeezed to", cp))
+            .chain(
+                s_ws.squeeze
+                    .checkpoints
+                    .iter()
+                    .map(|cp| gap("Hele-Shaw, squeezed to", cp)),
+            )
+            .chain(s_ws.squeeze.checkpoints.iter().map(|cp| CheckpointTitle {
+                marked: ["cell wet in one model only", "cells wet in one model only"],
+                ..gap("Difference at", cp)
+            }))
+            .collect();
+        let svg = report::render_svg_titled(&scene, &titles)?;
         fsio::write_atomic(out, svg.as_bytes(), args.force)
             .with_context(|| format!("writing {}", out.display()))?;
         eprintln!("wrote {}", out.display());
@@ -104,32 +124,19 @@ pub fn run(args: Args) -> Result<Outcome> {
     })
 }
 
-/// One path under both models, with their grids.
-pub struct Both {
+/// One path under both models of a product, and the heuristic model (for
+/// the picture).
+pub struct Crosschecked {
     pub heuristic: Model,
-    pub h_ws: Workspace,
-    pub s_ws: Workspace,
-    pub h: Evaluation,
-    pub s: Evaluation,
-    pub check: Crosscheck,
+    pub both: Both,
 }
 
-impl Both {
-    pub fn evaluate(product: &Product, path: &Path) -> Result<Both> {
+impl Crosschecked {
+    pub fn evaluate(product: &Product, path: &Path) -> Result<Crosschecked> {
         let heuristic = Model::new(product, ModelChoice::Heuristic.options());
-        let hele_shaw = Model::new(product, ModelChoice::HeleShaw.options());
-        let (mut h_ws, mut s_ws) = (heuristic.workspace(), hele_shaw.workspace());
-        let h = heuristic.evaluate(path, &mut h_ws)?;
-        let s = hele_shaw.evaluate(path, &mut s_ws)?;
-        let check = Crosscheck::new(&h, &h_ws, &s, &s_ws);
-        Ok(Both {
-            heuristic,
-            h_ws,
-            s_ws,
-            h,
-            s,
-            check,
-        })
+        let hele_shaw = crosscheck::hele_shaw_of(&heuristic);
+        let both = Both::evaluate(&heuristic, &hele_shaw, path)?;
+        Ok(Crosschecked { heuristic, both })
     }
 
     /// The one-line summary `optimize` prints for its best path.
@@ -140,29 +147,32 @@ impl Both {
     /// IoU, both coverages and objectives, and the verdict, in words.
     pub fn summary(&self) -> String {
         let pct = |x: f64| format!("{} %", fixed(100.0 * x, 2));
-        let verdict = if self.check.agree {
+        let Both { h, s, check, .. } = &self.both;
+        let verdict = if check.agree {
             "agree".to_string()
         } else {
-            format!("DIFFER ({})", self.check.differences.join("; "))
+            format!("DIFFER ({})", check.differences.join("; "))
         };
         format!(
             "IoU {}, coverage {} heuristic / {} Hele-Shaw, objective {} / {}: {verdict}",
-            fixed(self.check.min_iou(), 3),
-            pct(self.h.metrics.coverage),
-            pct(self.s.metrics.coverage),
-            fixed(self.h.objective, 4),
-            fixed(self.s.objective, 4)
+            fixed(check.min_iou(), 3),
+            pct(h.metrics.coverage),
+            pct(s.metrics.coverage),
+            fixed(h.objective, 4),
+            fixed(s.objective, 4)
         )
     }
 
     /// The `crosscheck` object of JSON outputs.
     pub fn json(&self) -> serde_json::Value {
+        let Both { h, s, check, .. } = &self.both;
         serde_json::json!({
-            "verdict": if self.check.agree { "agree" } else { "differ" },
-            "differences": self.check.differences,
-            "checkpoints": self.check.checkpoints,
-            "heuristic": evaluation_json(&self.h),
-            "hele_shaw": evaluation_json(&self.s),
+            "verdict": if check.agree { "agree" } else { "differ" },
+            "differences": check.differences,
+            "differ_in": check.differ_in,
+            "checkpoints": check.checkpoints,
+            "heuristic": evaluation_json(h),
+            "hele_shaw": evaluation_json(s),
         })
     }
 }
