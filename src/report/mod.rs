@@ -32,6 +32,6 @@ mod table;
 pub use bars::{BarChart, BarSeries, bar_chart_svg};
 pub use chart::{RunHistory, convergence_chart_svg};
 pub use html::{COVERAGE_MIN, Metrics, ReportPage, RunEntry, TABOO_MAX, VOID_MAX, report_html};
-pub use render::{render_svg, render_svg_in_rows, thumbnail_svg};
-pub use scene::{CheckpointView, Scene, SceneError, VIEW_MARGIN_MAX};
+pub use render::{render_svg, render_svg_in_rows, render_svg_titled, thumbnail_svg};
+pub use scene::{CheckpointTitle, CheckpointView, Scene, SceneError, VIEW_MARGIN_MAX};
 pub use table::{Align, Table};

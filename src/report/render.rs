@@ -4,7 +4,7 @@
 
 use super::frame::{Frame, label, mm_axes, px};
 use super::panels::{self, DEPOSIT_LEVELS};
-use super::scene::{Scene, SceneError};
+use super::scene::{CheckpointTitle, Scene, SceneError};
 use super::style::{
     BEAD, COOLING, FONT, FRAME, INITIAL_VOID, INK, MATERIAL, MATERIAL_MAX_OPACITY, MUTED,
     OUTSIDE_GRID, Rgb, TABOO, VOID, num, sequential, sig, text_width_px,
@@ -57,7 +57,8 @@ impl Panel<'_> {
     }
 }
 
-fn panels_of<'s>(scene: &Scene<'s>) -> Vec<Panel<'s>> {
+/// The panels; checkpoint `k` is titled by `titles[k]` where given.
+fn panels_of<'s>(scene: &Scene<'s>, titles: &[CheckpointTitle]) -> Vec<Panel<'s>> {
     let mut out = vec![Panel {
         title: "Target areas".into(),
         note: String::new(),
@@ -89,14 +90,18 @@ fn panels_of<'s>(scene: &Scene<'s>) -> Vec<Panel<'s>> {
         });
     }
     for (k, cp) in scene.checkpoints.iter().enumerate() {
-        let voids = cp.voids.iter().filter(|v| **v).count();
-        let note = match voids {
+        let given = titles.get(k);
+        let [one, several] = given.map_or(["void cell", "void cells"], |t| t.marked);
+        let note = match cp.voids.iter().filter(|v| **v).count() {
             0 => String::new(),
-            1 => "1 void cell".into(),
-            n => format!("{n} void cells"),
+            1 => format!("1 {one}"),
+            n => format!("{n} {several}"),
         };
         out.push(Panel {
-            title: format!("Squeezed to gap {} mm", num(cp.gap_mm, 3)),
+            title: given.map_or_else(
+                || format!("Squeezed to gap {} mm", num(cp.gap_mm, 3)),
+                |t| t.title.clone(),
+            ),
             note,
             content: Content::Checkpoint(k),
         });
@@ -119,12 +124,26 @@ pub fn render_svg(scene: &Scene) -> Result<String, SceneError> {
 
 /// [`render_svg`] with `per_row` panels a row (at least one).
 pub fn render_svg_in_rows(scene: &Scene, per_row: usize) -> Result<String, SceneError> {
+    render_titled(scene, per_row, &[])
+}
+
+/// [`render_svg`] with checkpoint panel `k` titled by `titles[k]` (the rest
+/// keep the squeeze's titles).
+pub fn render_svg_titled(scene: &Scene, titles: &[CheckpointTitle]) -> Result<String, SceneError> {
+    render_titled(scene, PANELS_PER_ROW, titles)
+}
+
+fn render_titled(
+    scene: &Scene,
+    per_row: usize,
+    titles: &[CheckpointTitle],
+) -> Result<String, SceneError> {
     let per_row = per_row.max(1);
     scene.check()?;
     let s = px_per_mm(scene, PLOT_SIDE_PX);
     let view_mm = scene.view_mm();
     let (plot_w, plot_h) = ((view_mm[2] - view_mm[0]) * s, (view_mm[3] - view_mm[1]) * s);
-    let panels = panels_of(scene);
+    let panels = panels_of(scene, titles);
     let row_h = PANEL_TITLE_PX + plot_h + PANEL_AXIS_PX;
 
     let mut body = Group::new();

@@ -15,6 +15,17 @@ pub struct CheckpointView<'a> {
     pub voids: &'a [bool],
 }
 
+/// How a checkpoint panel is titled when it shows something other than the
+/// squeeze's own state at that gap (the cross-check's Hele-Shaw and
+/// difference panels): its title, and the note for its `n` marked cells
+/// (the hatched layer, voids by default).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckpointTitle {
+    pub title: String,
+    /// What one marked cell is, and several (`"void cell"`, `"void cells"`).
+    pub marked: [&'static str; 2],
+}
+
 /// One evaluated path on a product's grid. Every per-cell slice has
 /// `grid.nx · grid.ny` values, row-major, `iy` outer, row 0 at `y = 0`.
 #[derive(Debug, Clone)]
