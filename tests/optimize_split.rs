@@ -101,3 +101,62 @@ fn joined_path_is_evaluated_on_the_whole_product_with_its_amount() {
         .unwrap();
     assert_eq!(again, result.evaluation);
 }
+
+/// `--select crosscheck` on a split product: each sub-area selects again
+/// among its own top runs by the score given, and the sub-paths are joined
+/// and evaluated anew.
+#[test]
+fn reselecting_joins_each_areas_new_choice_and_evaluates_it_again() {
+    let product = Product::from_toml_str(TWO_HALVES, "two halves").unwrap();
+    let config = RunsConfig {
+        runs: 3,
+        ..config()
+    };
+    let mut result = optimize_split(
+        &product,
+        ModelOptions::default(),
+        &config,
+        Some(1),
+        &Progress::default(),
+    )
+    .unwrap();
+    // A score that prefers the worst of the runs ranked: the choice moves
+    // in every area whose runs differ.
+    let ranked: Vec<Vec<usize>> = result.areas.iter().map(|a| a.runs.ranked()).collect();
+    let scored = result
+        .reselect(&product, ModelOptions::default(), 3, |_, best| {
+            Ok(-best.evaluation.objective)
+        })
+        .unwrap();
+    for ((area, ranked), scored) in result.areas.iter().zip(&ranked).zip(&scored) {
+        let runs: Vec<usize> = scored.iter().map(|(run, _)| *run).collect();
+        assert_eq!(
+            runs,
+            ranked[..ranked.len().min(3)],
+            "the top runs, in rank order"
+        );
+        for (run, score) in scored {
+            assert_eq!(*score, -area.runs.runs[*run].best_objective());
+        }
+        // The highest objective among them (the first of equals).
+        let worst = scored
+            .iter()
+            .fold(None::<(usize, f64)>, |best, &(run, score)| match best {
+                Some((_, s)) if s <= score => best,
+                _ => Some((run, score)),
+            })
+            .unwrap()
+            .0;
+        assert_eq!(area.runs.best_run, worst);
+    }
+    let stroke = &result.path.strokes[0];
+    let second = &result.areas[1].runs.best_path().path.strokes[0];
+    for (p, q) in stroke[4..].iter().zip(&second[1..]) {
+        assert_eq!(*p, [q[0] + 16.0, q[1]]);
+    }
+    let whole = Model::new(&product, ModelOptions::default());
+    let again = whole
+        .evaluate(&result.path, &mut whole.workspace())
+        .unwrap();
+    assert_eq!(again, result.evaluation);
+}

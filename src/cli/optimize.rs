@@ -19,6 +19,7 @@ use timplan::product::Product;
 
 mod outputs;
 mod report;
+mod select;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -174,42 +175,15 @@ pub fn run(args: Args) -> Result<Outcome> {
         Err(panic) => std::panic::resume_unwind(panic),
     };
     if args.select == SelectArg::Crosscheck {
-        let Optimized::Whole(runs) = &mut optimized else {
-            bail!(
-                "--select crosscheck is for products without splits (this one has {})",
-                areas
-            );
-        };
-        let hele_shaw = Model::new(
-            &product,
-            super::model_choice::ModelChoice::HeleShaw.options(),
-        );
-        let mut ws = hele_shaw.workspace();
-        let default_run = runs.best_run;
-        let scored = runs.reselect(args.top as usize, |best| {
-            hele_shaw.evaluate(&best.path, &mut ws).map(|e| e.objective)
-        })?;
-        if !args.quiet && !args.json {
-            for (run, hs) in &scored {
-                let heuristic = runs.runs[*run].best_objective();
-                let mark = if *run == runs.best_run {
-                    "  <- chosen"
-                } else if *run == default_run {
-                    "  (default selection)"
-                } else {
-                    ""
-                };
-                eprintln!(
-                    "  run {run}: objective {heuristic:.6} heuristic, {hs:.6} Hele-Shaw{mark}"
-                );
-            }
-        }
+        let quiet = args.quiet || args.json;
+        select::by_crosscheck(&product, &model, &mut optimized, args.top as usize, quiet)?;
     }
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
 
     // spec/hele-shaw.md: the best path checked against squeeze-flow physics.
-    let cross = super::crosscheck::Both::evaluate(&product, outputs::best_path(&optimized).0)?;
+    let cross =
+        super::crosscheck::Crosschecked::evaluate(&product, outputs::best_path(&optimized).0)?;
     let run = outputs::RunInfo {
         product_file: &args.product,
         product: &product,
@@ -233,10 +207,10 @@ pub fn run(args: Args) -> Result<Outcome> {
         print!("{}", outputs::summary_text(&run, &optimized, &out_dir));
         print!("{}", cross.summary_line());
     }
-    if !cross.check.agree {
+    if !cross.both.check.agree {
         eprintln!(
             "timplan: warning: the best path's prediction differs under the Hele-Shaw model: {} (run timplan crosscheck for the picture)",
-            cross.check.differences.join("; ")
+            cross.both.check.differences.join("; ")
         );
     }
     let converged = match &optimized {

@@ -9,7 +9,7 @@
 //! stitch point that is one point) are checked when the product is read
 //! (`crate::product`); here they are relied on.
 
-use super::runs::{Problem, Progress, Runs, RunsConfig, RunsError, optimize};
+use super::runs::{BestPath, Problem, Progress, Runs, RunsConfig, RunsError, optimize};
 use crate::geom::{Point, dist};
 use crate::model::{Evaluation, Model, ModelOptions, NotSettled};
 use crate::path::{Path, Stroke};
@@ -30,6 +30,12 @@ pub enum SplitError {
     },
     #[error("the joined path, evaluated on the whole product: {0}")]
     Joined(NotSettled),
+    #[error("split[{area}], scoring a run's best sub-path: {source}")]
+    Scored {
+        area: usize,
+        #[source]
+        source: NotSettled,
+    },
 }
 
 /// One sub-area and its runs; paths in the sub-product's coordinates.
@@ -89,6 +95,47 @@ pub fn optimize_split(
             runs,
         });
     }
+    let (path, evaluation) = joined(product, options, &areas)?;
+    Ok(SplitResult {
+        areas,
+        path,
+        evaluation,
+    })
+}
+
+impl SplitResult {
+    /// Selects again in every sub-area, among its first `top` runs, by
+    /// `score(area, best sub-path)` (lowest wins; see `Runs::reselect`), and
+    /// joins the chosen sub-paths anew. Each sub-area is scored on its own,
+    /// as it was optimized. Returns each area's `(run, score)` scored.
+    pub fn reselect(
+        &mut self,
+        product: &Product,
+        options: ModelOptions,
+        top: usize,
+        mut score: impl FnMut(usize, &BestPath) -> Result<f64, NotSettled>,
+    ) -> Result<Vec<Vec<(usize, f64)>>, SplitError> {
+        let mut scored = Vec::with_capacity(self.areas.len());
+        for area in &mut self.areas {
+            let index = area.index;
+            let list = area.runs.reselect(top, |best| score(index, best));
+            scored.push(list.map_err(|source| SplitError::Scored {
+                area: index,
+                source,
+            })?);
+        }
+        (self.path, self.evaluation) = joined(product, options, &self.areas)?;
+        Ok(scored)
+    }
+}
+
+/// The best sub-paths of `areas` joined in product coordinates, and the
+/// joined path evaluated on the whole product with its default amount.
+fn joined(
+    product: &Product,
+    options: ModelOptions,
+    areas: &[SubArea],
+) -> Result<(Path, Evaluation), SplitError> {
     let strokes: Vec<Stroke> = areas
         .iter()
         .zip(&product.splits)
@@ -98,11 +145,7 @@ pub fn optimize_split(
     let whole = Model::new(product, options);
     let mut ws = whole.workspace();
     let evaluation = whole.evaluate(&path, &mut ws).map_err(SplitError::Joined)?;
-    Ok(SplitResult {
-        areas,
-        path,
-        evaluation,
-    })
+    Ok((path, evaluation))
 }
 
 /// The best sub-path of `area` in product coordinates. Its fixed points are
