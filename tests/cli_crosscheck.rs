@@ -119,6 +119,17 @@ fn crosscheck_agrees_on_the_serpentine_and_differs_on_the_straight_bead() {
     );
     let picture = std::fs::read_to_string(svg).unwrap();
     assert!(picture.contains("Hele-Shaw") && picture.contains("differ"));
+    // Each view has its own title, and the difference panels count the
+    // cells wetted under one model only, not voids.
+    for title in [
+        "Heuristic, squeezed to gap",
+        "Hele-Shaw, squeezed to gap",
+        "Difference at gap",
+        "cells wet in one model only",
+    ] {
+        assert!(picture.contains(title), "{title}");
+    }
+    assert!(!picture.contains(">Squeezed to gap"));
     // The picture is never written over an input.
     let out = timplan(&["crosscheck", &product, &path, "-o", &path, "--force"]);
     assert_eq!(out.status.code(), Some(2));
@@ -171,4 +182,70 @@ fn optimize_select_crosscheck_never_picks_a_path_worse_under_hele_shaw() {
     let default = hele_shaw_objective("objective");
     let chosen = hele_shaw_objective("crosscheck");
     assert!(chosen <= default, "chosen {chosen}, default {default}");
+}
+
+/// `--select crosscheck` on a split product selects again in each
+/// sub-area, and the summary cross-checks the joined path of best.json.
+#[test]
+fn optimize_select_crosscheck_takes_split_products() {
+    let dir = tempfile::tempdir().unwrap();
+    let product = dir.path().join("halves.toml");
+    std::fs::write(
+        &product,
+        r#"
+name = "two halves"
+[domain]
+width = 32.0
+height = 16.0
+cell = 0.8
+[process]
+gap = 0.5
+bead_width = 2.0
+[[cooling]]
+outer = [[3.0, 3.0], [29.0, 3.0], [29.0, 13.0], [3.0, 13.0]]
+[[split]]
+window = [0.0, 0.0, 16.0, 16.0]
+start = [2.0, 8.0]
+end = [16.0, 8.0]
+[[split]]
+window = [16.0, 0.0, 32.0, 16.0]
+start = [16.0, 8.0]
+"#,
+    )
+    .unwrap();
+    let product = product.to_str().unwrap();
+    let out_dir = dir.path().join("out");
+    let out = timplan(&[
+        "optimize",
+        product,
+        "--runs",
+        "3",
+        "--evals",
+        "40",
+        "--segments",
+        "3..3",
+        "--threads",
+        "1",
+        "--select",
+        "crosscheck",
+        "--top",
+        "3",
+        "--json",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.code().is_some_and(|c| c <= 1), "{stderr}");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let best = out_dir.join("best.json");
+    let check = timplan(&["crosscheck", product, best.to_str().unwrap(), "--json"]);
+    let check: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+    assert_eq!(
+        check["hele_shaw"]["objective"],
+        summary["crosscheck"]["hele_shaw"]["objective"]
+    );
+    assert_eq!(
+        check["heuristic"]["objective"],
+        summary["crosscheck"]["heuristic"]["objective"]
+    );
 }

@@ -68,7 +68,37 @@ fn whole_study_table_has_one_row_per_configuration_with_the_three_figures() {
         assert!((num("convergence_ratio") - converged).abs() < 1e-12);
         assert!((num("average_performance") - (coverage + converged) / 2.0).abs() < 1e-12);
         assert_eq!(cells[col("runs")], "3");
+        // The best run by the optimizer's rule (converged first, then the
+        // lowest objective, then the lower run), and its cross-check as
+        // journalled.
+        let objective = |v: &serde_json::Value| v["objective"].as_f64().unwrap_or(f64::INFINITY);
+        let best = mine
+            .iter()
+            .min_by(|a, b| {
+                (b["converged"] == true)
+                    .cmp(&(a["converged"] == true))
+                    .then(objective(a).total_cmp(&objective(b)))
+                    .then(a["run"].as_u64().cmp(&b["run"].as_u64()))
+            })
+            .unwrap();
+        assert_eq!(cells[col("best_run")], best["run"].to_string());
+        assert_eq!(num("best_objective"), objective(best));
+        let cross = &best["crosscheck"];
+        assert_eq!(
+            num("hele_shaw_objective"),
+            cross["objective"].as_f64().unwrap()
+        );
+        assert_eq!(
+            num("hele_shaw_coverage"),
+            cross["coverage"].as_f64().unwrap()
+        );
+        let iou = num("crosscheck_iou");
+        assert!(iou > 0.0 && iou <= 1.0, "{iou}");
+        let verdict = cells[col("crosscheck_verdict")];
+        assert_eq!(verdict == "agree", cross["agree"] == true, "{verdict}");
     }
+    // Every run of the journal carries its cross-check.
+    assert!(runs.iter().all(|l| l.contains("\"crosscheck\":{")));
     assert_eq!(csv[1].split(',').nth(1), Some("area"));
     // The paper's figures ride along; the third configuration has none.
     assert!(csv[1].ends_with(",0.92,0.78,0.85"), "{}", csv[1]);
@@ -76,8 +106,17 @@ fn whole_study_table_has_one_row_per_configuration_with_the_three_figures() {
     let md = String::from_utf8(s.read("whole/study.md")).unwrap();
     assert!(md.contains("| w_comp,tab |"), "{md}");
     assert!(md.contains("**"), "best values are bold:\n{md}");
+    assert!(
+        md.contains("## Cross-check of each configuration's best run")
+            && md.contains("| coverage (Hele-Shaw) |"),
+        "{md}"
+    );
     let svg = String::from_utf8(s.read("whole/study.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("convergence ratio (paper)"));
+    assert!(
+        svg.contains("best run&apos;s coverage (Hele-Shaw)")
+            || svg.contains("best run's coverage (Hele-Shaw)")
+    );
 }
 
 #[test]

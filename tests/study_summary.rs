@@ -46,6 +46,7 @@ fn record(config: usize, run: usize, coverage: f64, converged: bool) -> RunRecor
         path: vec![[0.0, 0.0]; 6],
         seconds: 1.0,
         cpu_seconds: None,
+        crosscheck: None,
     }
 }
 
@@ -82,7 +83,7 @@ fn figures_are_mean_coverage_share_converged_and_their_mean() {
     // figures leave their cells empty.
     assert_eq!(
         lines[2],
-        "2,\"b, binary\",100,0,100,0,log,con,none,4,1,0.5,0.25,0.375,0.25,0.1875,0,,,"
+        "2,\"b, binary\",100,0,100,0,log,con,none,4,1,0.5,0.25,0.375,0.25,0.1875,0,3,1,0.5,,,,,,,,"
     );
     assert!(
         lines[1].starts_with("1,a,100,100,0,0,log,con,none,4,2,"),

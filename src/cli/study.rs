@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use timplan::optimize::study::{
     ConfigSummary, RunRecord, Shard, StudyGrid, StudyInputs, StudyProgress, merge_shards, run_study,
 };
-use timplan::report::Table;
+use timplan::report::{Align, Table};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -157,17 +157,51 @@ fn earlier_results(out: &Path) -> Result<Option<String>> {
     })
 }
 
+/// The figures, and each configuration's best run cross-checked against
+/// the Hele-Shaw model (`spec/hele-shaw.md`).
 fn print_summaries(out: &Path, summaries: &[ConfigSummary]) {
-    let mut table = Table::new(&["config", "runs", "coverage", "convergence", "average"]);
-    table = table.numbers_from(1);
+    let mut table = Table::new(&[
+        "config",
+        "runs",
+        "coverage",
+        "convergence",
+        "average",
+        "best run",
+        "objective",
+        "Hele-Shaw",
+        "coverage",
+        "Hele-Shaw",
+        "IoU",
+        "verdict",
+    ]);
+    table = table.numbers_from(1).align(11, Align::Left);
     for s in summaries {
-        table.push([
+        let mut row = vec![
             format!("#{}", s.name),
             s.runs.to_string(),
             format!("{:.3}", s.mean_coverage),
             format!("{:.3}", s.convergence_ratio),
             format!("{:.3}", s.average_performance),
+        ];
+        let best = s.best.as_ref();
+        let cross = best.and_then(|b| b.crosscheck.as_ref());
+        let or_dash = |v: Option<String>| v.unwrap_or_else(|| "-".into());
+        row.extend([
+            or_dash(best.map(|b| b.run.to_string())),
+            or_dash(best.map(|b| format!("{:.4}", b.objective))),
+            or_dash(cross.map(|x| format!("{:.4}", x.objective))),
+            or_dash(best.map(|b| format!("{:.3}", b.coverage))),
+            or_dash(cross.map(|x| format!("{:.3}", x.coverage))),
+            or_dash(cross.map(|x| format!("{:.3}", x.iou))),
+            or_dash(cross.map(|x| {
+                if x.agree {
+                    "agree".into()
+                } else {
+                    format!("differ ({})", x.differ_in.join(", "))
+                }
+            })),
         ]);
+        table.push(row);
     }
     print!("{}", table.to_text());
     println!(

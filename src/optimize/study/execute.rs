@@ -6,11 +6,13 @@ use super::StudyError;
 use super::folder::{check_lines, config_name, finish};
 use super::grid::StudyGrid;
 use super::identity::{Shard, StudyHeader, StudyIdentity};
-use super::journal::{Journal, JournalWriter, RunRecord, cut_torn_tail, journal_path};
+use super::journal::{
+    Journal, JournalWriter, RunCrosscheck, RunRecord, cut_torn_tail, journal_path,
+};
 use super::summary::ConfigSummary;
 use crate::clock::thread_cpu_seconds;
 use crate::fsio::write_atomic;
-use crate::model::{Model, ModelOptions};
+use crate::model::{Model, ModelOptions, crosscheck};
 use crate::optimize::runs::{self, Problem, RunsConfig, run_one};
 use crate::product::{Masks, Product};
 use rayon::prelude::*;
@@ -108,6 +110,10 @@ pub fn run_study(
             )
         })
         .collect();
+    // Each run's best path is cross-checked (`spec/hele-shaw.md`) under the
+    // same configuration's weights, as the run ends: the journal line then
+    // carries it, so a merge of shards reports exactly what one machine does.
+    let hele_shaw: Vec<Model> = models.iter().map(crosscheck::hele_shaw_of).collect();
     // The spec's defaults (the paper's set-up): centre start, σ0 = 1/6, no
     // restarts; run i of every configuration has the same seed and K.
     let runs_config = RunsConfig {
@@ -154,6 +160,7 @@ pub fn run_study(
                 path: best.map(|b| b.path.strokes.concat()).unwrap_or_default(),
                 seconds: wall.elapsed().as_secs_f64(),
                 cpu_seconds: cpu.and_then(|a| thread_cpu_seconds().map(|b| b - a)),
+                crosscheck: best.and_then(|b| cross_check(&models[c], &hele_shaw[c], &b.path)),
             };
             writer.append(&record)?;
             progress.run_done(&record);
@@ -170,6 +177,26 @@ pub fn run_study(
         resumed: shard_pairs.len() - pending.len(),
         dropped_line,
         summaries,
+    })
+}
+
+/// The journal's cross-check of a best path; `None` when a squeeze does not
+/// settle (the heuristic's did, in the run).
+fn cross_check(
+    heuristic: &Model,
+    hele_shaw: &Model,
+    path: &crate::path::Path,
+) -> Option<RunCrosscheck> {
+    let both = crosscheck::Both::evaluate(heuristic, hele_shaw, path).ok()?;
+    let m = both.s.metrics;
+    Some(RunCrosscheck {
+        iou: both.check.min_iou(),
+        coverage: m.coverage,
+        taboo: m.taboo,
+        void: m.void,
+        objective: both.s.objective,
+        agree: both.check.agree,
+        differ_in: both.check.differ_in.iter().map(|d| d.to_string()).collect(),
     })
 }
 

@@ -38,6 +38,28 @@ pub struct RunRecord {
     /// Wall and CPU time of the run (CPU: `None` where it cannot be read).
     pub seconds: f64,
     pub cpu_seconds: Option<f64>,
+    /// The best path under the Hele-Shaw model (`spec/hele-shaw.md`);
+    /// `None` when the run has no best path, the Hele-Shaw squeeze did not
+    /// settle, or the line was journalled before runs were cross-checked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crosscheck: Option<RunCrosscheck>,
+}
+
+/// The cross-check of a run's best path, as the journal keeps it: the
+/// Hele-Shaw model's metrics and objective (the heuristic's are the
+/// record's own) and the verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunCrosscheck {
+    /// The lowest IoU of the wetted cells over the checkpoints.
+    pub iou: f64,
+    pub coverage: f64,
+    pub taboo: f64,
+    pub void: f64,
+    pub objective: f64,
+    pub agree: bool,
+    /// What differs, by name (`crate::model::crosscheck::Crosscheck::differ_in`).
+    pub differ_in: Vec<String>,
 }
 
 /// A record and the exact line it was read from (without the newline).

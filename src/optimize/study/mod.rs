@@ -30,10 +30,10 @@ mod summary;
 pub use execute::{NoProgress, StudyInputs, StudyOutcome, StudyProgress, run_study};
 pub use grid::{Figures, MAX_SEGMENTS, StudyConfig, StudyGrid};
 pub use identity::{HEADER_FORMAT, Shard, StudyHeader, StudyIdentity, fnv1a64_hex};
-pub use journal::RunRecord;
+pub use journal::{RunCrosscheck, RunRecord};
 pub use merge::merge_shards;
 pub use outputs::{study_csv, study_markdown, study_svg};
-pub use summary::{ConfigSummary, best_configs, summarize};
+pub use summary::{BestRun, ConfigSummary, best_configs, summarize};
 
 use std::path::PathBuf;
 

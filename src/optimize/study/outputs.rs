@@ -1,12 +1,15 @@
 //! The study's files for people and scripts: `study.csv` (every figure at
 //! full precision, Rust's shortest round-trip formatting), `study.md` (the
 //! paper's appendix layout, best values bold) and `study.svg` (the three
-//! figures per configuration, ours beside the paper's). Each is a function
+//! figures per configuration, ours beside the paper's). Each also reports
+//! the cross-check of every configuration's best run (`spec/hele-shaw.md`),
+//! from the journal's lines like every other figure. Each is a function
 //! of `study.json` and `runs.jsonl` alone, so one machine and a merge of
 //! shards write the same bytes.
 
 use super::grid::StudyConfig;
 use super::identity::StudyHeader;
+use super::journal::RunCrosscheck;
 use super::summary::{ConfigSummary, best_configs};
 use crate::report::{Align, BarChart, BarSeries, Table, bar_chart_svg};
 
@@ -15,11 +18,15 @@ pub fn study_csv(configs: &[StudyConfig], summaries: &[ConfigSummary]) -> String
     let mut out = String::from(
         "config,label,w_comp_tab,w_void_area,w_void_bin,w_init_over,f_con,f_area,f_init,\
          runs,converged_runs,mean_coverage,convergence_ratio,average_performance,\
-         mean_overflow_ratio,mean_void,mean_taboo,paper_coverage,paper_convergence,paper_average\n",
+         mean_overflow_ratio,mean_void,mean_taboo,best_run,best_objective,best_coverage,\
+         hele_shaw_objective,hele_shaw_coverage,crosscheck_iou,crosscheck_verdict,\
+         crosscheck_differ_in,paper_coverage,paper_convergence,paper_average\n",
     );
     let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
     for (c, s) in configs.iter().zip(summaries) {
         let paper = c.paper;
+        let best = s.best.as_ref();
+        let cross = best.and_then(|b| b.crosscheck.as_ref());
         let fields = [
             (s.config + 1).to_string(),
             csv_text(&c.name(s.config)),
@@ -38,6 +45,14 @@ pub fn study_csv(configs: &[StudyConfig], summaries: &[ConfigSummary]) -> String
             opt(s.mean_overflow_ratio),
             s.mean_void.to_string(),
             s.mean_taboo.to_string(),
+            best.map(|b| b.run.to_string()).unwrap_or_default(),
+            opt(best.map(|b| b.objective)),
+            opt(best.map(|b| b.coverage)),
+            opt(cross.map(|x| x.objective)),
+            opt(cross.map(|x| x.coverage)),
+            opt(cross.map(|x| x.iou)),
+            cross.map(|x| verdict(x).to_string()).unwrap_or_default(),
+            cross.map(|x| x.differ_in.join(";")).unwrap_or_default(),
             opt(paper.map(|p| p.coverage)),
             opt(paper.map(|p| p.convergence)),
             opt(paper.map(|p| p.average)),
@@ -46,6 +61,10 @@ pub fn study_csv(configs: &[StudyConfig], summaries: &[ConfigSummary]) -> String
         out.push('\n');
     }
     out
+}
+
+fn verdict(cross: &RunCrosscheck) -> &'static str {
+    if cross.agree { "agree" } else { "differ" }
 }
 
 /// RFC 4180 quoting when the text needs it.
@@ -154,6 +173,7 @@ pub fn study_markdown(
             .collect::<Vec<_>>()
             .join(", ")
     };
+    out += &crosscheck_markdown(configs, summaries);
     let best = best_configs(summaries);
     if let Some(&b) = best.first() {
         out += &format!(
@@ -170,6 +190,55 @@ pub fn study_markdown(
         out += &format!(" The paper's: {} ({top:.2}).", names(paper_best));
     }
     out.push('\n');
+    out
+}
+
+/// The table of each configuration's best run under both models.
+fn crosscheck_markdown(configs: &[StudyConfig], summaries: &[ConfigSummary]) -> String {
+    let mut table = Table::new(&[
+        "#",
+        "best run",
+        "objective",
+        "objective (Hele-Shaw)",
+        "coverage",
+        "coverage (Hele-Shaw)",
+        "lowest IoU",
+        "verdict",
+    ])
+    .numbers_from(1)
+    .align(7, Align::Left);
+    let dash = || "–".to_string();
+    for (c, s) in configs.iter().zip(summaries) {
+        let mut row = vec![c.name(s.config)];
+        match &s.best {
+            None => row.extend(std::iter::repeat_with(dash).take(7)),
+            Some(b) => {
+                row.extend([b.run.to_string(), format!("{:.4}", b.objective)]);
+                match &b.crosscheck {
+                    None => row.extend([dash(), format!("{:.3}", b.coverage), dash(), dash()]),
+                    Some(x) => row.extend([
+                        format!("{:.4}", x.objective),
+                        format!("{:.3}", b.coverage),
+                        format!("{:.3}", x.coverage),
+                        format!("{:.3}", x.iou),
+                    ]),
+                }
+                row.push(match &b.crosscheck {
+                    None => "not cross-checked".into(),
+                    Some(x) if x.agree => "agree".into(),
+                    Some(x) => format!("differ: {}", x.differ_in.join(", ")),
+                });
+            }
+        }
+        table.push(row);
+    }
+    let mut out = String::from(
+        "\n## Cross-check of each configuration's best run\n\n\
+         The best run by the optimizer's rule (converged first, then the lowest objective), \
+         its path evaluated again under the Hele-Shaw model (`spec/hele-shaw.md`) with the \
+         configuration's weights.\n\n",
+    );
+    out += &table.to_markdown();
     out
 }
 
@@ -212,6 +281,23 @@ pub fn study_svg(
         |s| s.average_performance,
         |p| p[2],
     ));
+    // A dark and light pair, like ours and the paper's: the best run's
+    // coverage under each model.
+    series.push(BarSeries {
+        label: "best run's coverage".into(),
+        values: summaries
+            .iter()
+            .map(|s| s.best.as_ref().map(|b| b.coverage))
+            .collect(),
+    });
+    series.push(BarSeries {
+        label: "best run's coverage (Hele-Shaw)".into(),
+        values: summaries
+            .iter()
+            .map(|s| s.best.as_ref().and_then(|b| b.crosscheck.as_ref()))
+            .map(|x| x.map(|x| x.coverage))
+            .collect(),
+    });
     let title = header.title.clone().unwrap_or_else(|| {
         format!(
             "Study on {}: {} runs × {} evaluations per configuration",

@@ -5,7 +5,7 @@
 //! of shards give the same bits.
 
 use super::grid::StudyConfig;
-use super::journal::RunRecord;
+use super::journal::{RunCrosscheck, RunRecord};
 
 /// The figures of one configuration.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -24,6 +24,22 @@ pub struct ConfigSummary {
     pub mean_overflow_ratio: Option<f64>,
     pub mean_void: f64,
     pub mean_taboo: f64,
+    /// The configuration's best run and its cross-check; `None` when no
+    /// run found a path.
+    pub best: Option<BestRun>,
+}
+
+/// A configuration's best run by the optimizer's selection rule
+/// (`spec/optimizer.md`, "Runs": the lowest objective among converged runs,
+/// else the lowest overall; ties by run index), with its heuristic figures
+/// and its Hele-Shaw cross-check (`spec/hele-shaw.md`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct BestRun {
+    pub run: usize,
+    pub objective: f64,
+    pub coverage: f64,
+    pub converged: bool,
+    pub crosscheck: Option<RunCrosscheck>,
 }
 
 /// One summary per configuration. `records` must hold each (configuration,
@@ -58,7 +74,26 @@ fn summarize_config(config: usize, name: String, runs: &[&RunRecord]) -> ConfigS
             .then(|| overflow.iter().sum::<f64>() / overflow.len() as f64),
         mean_void: mean(&|r| r.void),
         mean_taboo: mean(&|r| r.taboo),
+        best: best_run(runs),
     }
+}
+
+/// The selection rule of `optimize::runs::select`, on journal records.
+fn best_run(runs: &[&RunRecord]) -> Option<BestRun> {
+    let lowest = |converged_only: bool| {
+        runs.iter()
+            .filter_map(|r| Some((r, r.objective?)))
+            .filter(|(r, _)| !converged_only || r.converged)
+            .min_by(|(a, x), (b, y)| x.total_cmp(y).then(a.run.cmp(&b.run)))
+    };
+    let (r, objective) = lowest(true).or_else(|| lowest(false))?;
+    Some(BestRun {
+        run: r.run,
+        objective,
+        coverage: r.coverage,
+        converged: r.converged,
+        crosscheck: r.crosscheck.clone(),
+    })
 }
 
 /// The indices of the summaries with the highest average performance (all
