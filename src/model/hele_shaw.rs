@@ -56,6 +56,76 @@ pub struct Pressure {
     pub stats: SolveStats,
     /// The CPU has AVX2 (see [`Pressure::solve`]).
     avx2: bool,
+    /// The systems solved, when recording (the solver benchmark); `None`
+    /// otherwise, so the model's loop allocates nothing.
+    recorded: Option<Vec<System>>,
+}
+
+/// One pressure system as the squeeze solved it, for comparing solvers on
+/// the very systems the model meets: on rows `[lo, lo + n)` of the padded
+/// grid `w` wide, the stencil's diagonal (`open_faces`) and mask, the
+/// excess `b`, the warm start and our solution (all zero outside the full
+/// cells).
+#[derive(Debug, Clone, PartialEq)]
+pub struct System {
+    pub w: usize,
+    pub lo: usize,
+    pub open_faces: Vec<f64>,
+    pub mask: Vec<f64>,
+    pub b: Vec<f64>,
+    pub start: Vec<f64>,
+    pub solution: Vec<f64>,
+}
+
+impl System {
+    /// The full cells (unknowns), as offsets into the system's rows.
+    pub fn unknowns(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.mask.len()).filter(|&i| self.mask[i] != 0.0)
+    }
+
+    /// `‖b − Aφ‖ / ‖b‖` of `phi` (values on the system's rows).
+    pub fn relative_residual(&self, phi: &[f64]) -> f64 {
+        let w = self.w;
+        let (mut r2, mut b2) = (0.0, 0.0);
+        for i in self.unknowns() {
+            let at = |j: Option<usize>| j.and_then(|j| phi.get(j)).copied().unwrap_or(0.0);
+            let around =
+                at(i.checked_sub(1)) + at(Some(i + 1)) + at(i.checked_sub(w)) + at(Some(i + w));
+            let r = self.b[i] - (self.open_faces[i] * phi[i] - around);
+            r2 += r * r;
+            b2 += self.b[i] * self.b[i];
+        }
+        if b2 > 0.0 {
+            (r2 / b2).sqrt()
+        } else {
+            r2.sqrt()
+        }
+    }
+
+    /// Solves the system again with the model's own solver (Jacobi CG from
+    /// the same warm start) in `pressure`, a solver for a grid at least as
+    /// large; returns the CG iterations. The solution is then in
+    /// [`System::solution_in`].
+    pub fn solve_with(&self, pressure: &mut Pressure) -> u64 {
+        let (lo, n) = (self.lo, self.mask.len());
+        pressure.reset();
+        pressure.open_faces[lo..lo + n].copy_from_slice(&self.open_faces);
+        pressure.mask[lo..lo + n].copy_from_slice(&self.mask);
+        pressure.b[lo..lo + n].copy_from_slice(&self.b);
+        pressure.phi[lo..lo + n].copy_from_slice(&self.start);
+        for i in lo..lo + n {
+            let f = pressure.open_faces[i];
+            pressure.inv_open_faces[i] = if f > 0.0 { 1.0 / f } else { 0.0 };
+        }
+        (pressure.lo, pressure.hi) = (lo, lo + n);
+        pressure.solve(lo, lo + n);
+        pressure.stats.iterations
+    }
+
+    /// The solution [`System::solve_with`] left in `pressure`.
+    pub fn solution_in<'p>(&self, pressure: &'p Pressure) -> &'p [f64] {
+        &pressure.phi[self.lo..self.lo + self.mask.len()]
+    }
 }
 
 /// The cell sets of the round, as the squeeze holds them (padded grid).
@@ -92,7 +162,22 @@ impl Pressure {
             hi: 0,
             stats: SolveStats::default(),
             avx2: has_avx2(),
+            recorded: None,
         }
+    }
+
+    /// Starts (or stops) keeping every system solved, for
+    /// [`Pressure::take_recorded`].
+    pub fn record(&mut self, on: bool) {
+        self.recorded = on.then(Vec::new);
+    }
+
+    /// The systems kept since recording started (or was last taken).
+    pub fn take_recorded(&mut self) -> Vec<System> {
+        self.recorded
+            .as_mut()
+            .map(std::mem::take)
+            .unwrap_or_default()
     }
 
     /// Forgets the warm start: a squeeze depends only on its own input.
@@ -182,7 +267,19 @@ impl Pressure {
             self.phi[p] *= scale * self.mask[p];
         }
         self.last_excess = excess;
+        let start = self.recorded.is_some().then(|| self.phi[lo..hi].to_vec());
         self.solve(lo, hi);
+        if let (Some(recorded), Some(start)) = (&mut self.recorded, start) {
+            recorded.push(System {
+                w,
+                lo,
+                open_faces: self.open_faces[lo..hi].to_vec(),
+                mask: self.mask[lo..hi].to_vec(),
+                b: self.b[lo..hi].to_vec(),
+                start,
+                solution: self.phi[lo..hi].to_vec(),
+            });
+        }
         // Step 4: the flux across each face to a receiver is the sender's
         // pressure (the receiver's is 0).
         let mut n = 0;

@@ -146,6 +146,12 @@ impl Squeeze {
         Squeeze::with_routing(grid, tables, Routing::Heuristic)
     }
 
+    /// The Hele-Shaw solver's buffers (to record its systems, for the
+    /// solver benchmark).
+    pub fn pressure_mut(&mut self) -> &mut Pressure {
+        &mut self.pressure
+    }
+
     /// [`Squeeze::with_tables`] with the given routing step.
     pub fn with_routing(grid: Grid, tables: Arc<Tables>, routing: Routing) -> Squeeze {
         let (w, h) = (grid.nx + 2, grid.ny + 2);
