@@ -20,7 +20,7 @@
 
 use super::machine::MachineLimits;
 use super::runs::{Progress, RunsConfig};
-use super::split::{Joined, SplitError, SplitResult, evaluate_whole, optimize_area};
+use super::split::{Joined, SplitError, SplitResult, SubArea, join_parts, optimize_area};
 use crate::geom::{Point, dist, polyline_length};
 use crate::machine::Profile;
 use crate::model::{Model, ModelOptions};
@@ -83,6 +83,22 @@ pub fn optimize_groups(
             machine,
         )?);
     }
+    let (path, evaluation, machine) =
+        join_parts(product, options, Joined::Travel, &areas, machine)?;
+    Ok(SplitResult {
+        areas,
+        joined: Joined::Travel,
+        groups: groups.to_vec(),
+        path,
+        evaluation,
+        machine,
+    })
+}
+
+/// The best strokes of `areas` (groups) in product coordinates, in the
+/// travel order, each with its group's own amount scaled so that together
+/// they lay `whole`'s default amount.
+pub(super) fn travel_path(whole: &Model, areas: &[SubArea]) -> Path {
     let strokes: Vec<Stroke> = areas
         .iter()
         .map(|area| {
@@ -98,7 +114,6 @@ pub fn optimize_groups(
     // from other windows than the whole one's, so the sum may differ by a
     // rounding). One λ over strokes of groups whose lengths do not follow
     // their areas would starve one group and flood another.
-    let whole = Model::new(product, options);
     let own: Vec<f64> = areas
         .iter()
         .map(|a| a.runs.best_path().evaluation.metrics.amount_mm3)
@@ -115,19 +130,10 @@ pub fn optimize_groups(
         lambdas.push(vec![lambda; stroke.len() - 1]);
         ordered.push(stroke);
     }
-    let path = Path {
+    Path {
         lambda_mm3_per_mm: Some(lambdas),
         ..Path::from_strokes(ordered)
-    };
-    let (evaluation, machine) = evaluate_whole(product, &whole, &path, machine)?;
-    Ok(SplitResult {
-        areas,
-        joined: Joined::Travel,
-        groups: groups.to_vec(),
-        path,
-        evaluation,
-        machine,
-    })
+    }
 }
 
 /// The summed length of the rapids between consecutive strokes, mm: from

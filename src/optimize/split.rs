@@ -15,7 +15,7 @@
 //! (`crate::product`); here they are relied on.
 
 use super::machine::{MachineAware, MachineLimits, MachineScore};
-use super::runs::{Problem, Progress, Runs, RunsConfig, RunsError, optimize};
+use super::runs::{BestPath, Problem, Progress, Runs, RunsConfig, RunsError, optimize};
 use crate::geom::{Point, dist};
 use crate::machine::Profile;
 use crate::model::{Evaluation, Model, ModelOptions, NotSettled};
@@ -42,6 +42,13 @@ pub enum SplitError {
         "the joined path cannot be planned on the machine, or its as-run squeeze does not settle"
     )]
     JoinedOnMachine,
+    /// `part` is `split[i]` or `group[i]`.
+    #[error("{part}, scoring a run's best path: {source}")]
+    Scored {
+        part: String,
+        #[source]
+        source: NotSettled,
+    },
 }
 
 /// One part of the product optimized on its own (a sub-area, or a group
@@ -132,14 +139,8 @@ pub fn optimize_split(
             machine,
         )?);
     }
-    let strokes: Vec<Stroke> = areas
-        .iter()
-        .zip(&product.splits)
-        .map(|(area, split)| to_product(area, split))
-        .collect();
-    let path = Path::from_strokes(vec![join(strokes)]);
-    let (evaluation, machine) =
-        evaluate_whole(product, &Model::new(product, options), &path, machine)?;
+    let (path, evaluation, machine) =
+        join_parts(product, options, Joined::Stitched, &areas, machine)?;
     Ok(SplitResult {
         areas,
         joined: Joined::Stitched,
@@ -148,6 +149,63 @@ pub fn optimize_split(
         evaluation,
         machine,
     })
+}
+
+impl SplitResult {
+    /// Selects again in every part, among its first `top` runs, by
+    /// `score(part, best path)` (lowest wins; see `Runs::reselect`), and
+    /// joins the chosen paths anew as they were joined (on `machine`, as
+    /// they were optimized). Each part is scored on its own, as it was
+    /// optimized. Returns each part's `(run, score)` scored.
+    pub fn reselect(
+        &mut self,
+        product: &Product,
+        options: ModelOptions,
+        top: usize,
+        machine: Option<(&Profile, MachineLimits)>,
+        mut score: impl FnMut(usize, &BestPath) -> Result<f64, NotSettled>,
+    ) -> Result<Vec<Vec<(usize, f64)>>, SplitError> {
+        let mut scored = Vec::with_capacity(self.areas.len());
+        for area in &mut self.areas {
+            let index = area.index;
+            let list = area.runs.reselect(top, |best| score(index, best));
+            scored.push(list.map_err(|source| SplitError::Scored {
+                part: format!("{}[{index}]", self.joined.table()),
+                source,
+            })?);
+        }
+        (self.path, self.evaluation, self.machine) =
+            join_parts(product, options, self.joined, &self.areas, machine)?;
+        Ok(scored)
+    }
+}
+
+/// The parts' best paths joined as `joined` says (through the stitch
+/// points, or in travel order with each group's own amount:
+/// `super::groups::travel_path`), and the joined path evaluated on the
+/// whole product with its default amount (as the machine lays it, with a
+/// machine).
+pub(super) fn join_parts(
+    product: &Product,
+    options: ModelOptions,
+    joined: Joined,
+    areas: &[SubArea],
+    machine: Option<(&Profile, MachineLimits)>,
+) -> Result<(Path, Evaluation, Option<MachineScore>), SplitError> {
+    let whole = Model::new(product, options);
+    let path = match joined {
+        Joined::Stitched => {
+            let strokes: Vec<Stroke> = areas
+                .iter()
+                .zip(&product.splits)
+                .map(|(area, split)| to_product(area, split))
+                .collect();
+            Path::from_strokes(vec![join(strokes)])
+        }
+        Joined::Travel => super::groups::travel_path(&whole, areas),
+    };
+    let (evaluation, machine) = evaluate_whole(product, &whole, &path, machine)?;
+    Ok((path, evaluation, machine))
 }
 
 /// One part `(product, origin, window)` optimized as a product of its own,

@@ -172,7 +172,9 @@ pub fn finish(
                 verdicts.push((r.run, c.stopped_by()));
                 checked.push(Some(c));
             }
-            if runs.select_qualified(&qualified) {
+            // The selection stands when its program passes (the default
+            // one, or --select crosscheck's); else the best run that does.
+            if qualified[runs.best_run] || runs.select_qualified(&qualified) {
                 chosen = checked.swap_remove(runs.best_run);
             }
         }
