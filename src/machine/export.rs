@@ -239,6 +239,7 @@ fn solve(
         .collect();
     let mut best: Option<(f64, (super::feed::Feed, Emitted, AsRun))> = None;
     let mut previous: Option<(f64, f64)> = None;
+    let mut stalled = 0;
     for _ in 0..AMOUNT_ITERATIONS {
         let Some(feed) = choose_feed_given(lambda, profile, opts.feed_mm_per_min) else {
             break;
@@ -268,14 +269,18 @@ fn solve(
         // Keep the closest: an amount the machine cannot lay (dwells or
         // ramps alone lay more) ends at the nearest it can, and the amount
         // check says so.
-        // A step that does not improve on the best is where the program's
-        // printed numbers (an axis pump's E words, an analog setpoint)
-        // cannot come closer: stop there.
+        // Two steps in a row that do not improve on the best are where the
+        // program's printed numbers (an axis pump's E words, an analog
+        // setpoint) cannot come closer: stop there. One alone may be a
+        // secant step past a limit (a feed held at the pump's rate_max).
         let improved = best.as_ref().is_none_or(|(m, _)| miss < *m);
         if improved {
             best = Some((miss, (feed, emitted, as_run)));
+            stalled = 0;
+        } else {
+            stalled += 1;
         }
-        if done || !improved {
+        if done || stalled == 2 {
             break;
         }
         lambda = if next.is_finite() && next > 0.0 {
