@@ -535,7 +535,7 @@ fn unknown_objective_key_lists_the_weights_and_strategies() {
         &[
             ":13:1:",
             "unknown key `w_tab` in objective",
-            "w_comp_cool, w_comp_over, w_comp_tab, w_init_over, w_void_bin, w_void_area, f_con, f_area, f_init",
+            "w_comp_cool, w_comp_over, w_comp_tab, w_init_over, w_void_bin, w_void_area, w_machine, f_con, f_area, f_init",
         ],
     );
 }
