@@ -190,29 +190,7 @@ fn optimize_select_crosscheck_never_picks_a_path_worse_under_hele_shaw() {
 fn optimize_select_crosscheck_takes_split_products() {
     let dir = tempfile::tempdir().unwrap();
     let product = dir.path().join("halves.toml");
-    std::fs::write(
-        &product,
-        r#"
-name = "two halves"
-[domain]
-width = 32.0
-height = 16.0
-cell = 0.8
-[process]
-gap = 0.5
-bead_width = 2.0
-[[cooling]]
-outer = [[3.0, 3.0], [29.0, 3.0], [29.0, 13.0], [3.0, 13.0]]
-[[split]]
-window = [0.0, 0.0, 16.0, 16.0]
-start = [2.0, 8.0]
-end = [16.0, 8.0]
-[[split]]
-window = [16.0, 0.0, 32.0, 16.0]
-start = [16.0, 8.0]
-"#,
-    )
-    .unwrap();
+    std::fs::write(&product, common::TWO_HALVES).unwrap();
     let product = product.to_str().unwrap();
     let out_dir = dir.path().join("out");
     let out = timplan(&[

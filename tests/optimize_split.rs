@@ -8,27 +8,8 @@ use timplan::optimize::runs::{Progress, RunsConfig, SegmentRange};
 use timplan::optimize::split::optimize_split;
 use timplan::product::Product;
 
-/// A 32 × 16 mm strip in two 16 × 16 sub-areas, stitched at [16, 8]; the
-/// first starts at [2, 8].
-const TWO_HALVES: &str = r#"
-name = "two halves"
-[domain]
-width = 32.0
-height = 16.0
-cell = 0.8
-[process]
-gap = 0.5
-bead_width = 2.0
-[[cooling]]
-outer = [[3.0, 3.0], [29.0, 3.0], [29.0, 13.0], [3.0, 13.0]]
-[[split]]
-window = [0.0, 0.0, 16.0, 16.0]
-start = [2.0, 8.0]
-end = [16.0, 8.0]
-[[split]]
-window = [16.0, 0.0, 32.0, 16.0]
-start = [16.0, 8.0]
-"#;
+mod common;
+use common::TWO_HALVES;
 
 fn config() -> RunsConfig {
     RunsConfig {

@@ -286,13 +286,7 @@ pub fn run_check(args: CheckArgs) -> Result<Outcome> {
 
 /// `path.json` → `path.ngc` (the template's extension) beside it.
 fn default_output(path: &std::path::Path, profile: &Profile) -> PathBuf {
-    let ext = profile
-        .template
-        .path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("nc");
-    path.with_extension(ext)
+    path.with_extension(profile.program_extension())
 }
 
 /// Extensions of the shipped templates: the program files `optimize

@@ -336,6 +336,16 @@ fn timing<'de, D: Deserializer<'de>>(d: D) -> Result<Timing, D::Error> {
 }
 
 impl Profile {
+    /// The extension of the programs it runs: its template's (`ngc`,
+    /// `gcode`, `nc`), else `nc`.
+    pub fn program_extension(&self) -> &str {
+        self.template
+            .path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("nc")
+    }
+
     /// Machine Z of the safe height (part surface + `safe_z`).
     pub fn safe_z_machine_mm(&self) -> f64 {
         self.fixture.origin_mm[2] + self.heights.safe_z_mm

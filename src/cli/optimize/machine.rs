@@ -132,13 +132,7 @@ fn preview(text: &str) -> String {
 
 /// The program's file in the result folder: `best.<template extension>`.
 pub fn program_file(dir: &FsPath, profile: &Profile) -> PathBuf {
-    let ext = profile
-        .template
-        .path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("nc");
-    dir.join(format!("best.{ext}"))
+    dir.join(format!("best.{}", profile.program_extension()))
 }
 
 /// Exports each candidate, selects, and writes the program of the
