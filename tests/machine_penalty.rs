@@ -56,7 +56,8 @@ fn a_right_angle_that_can_be_rounded_is_free() {
 
 #[test]
 fn a_short_segment_costs_its_shortfall_over_min_segment() {
-    // A 0.1 mm piece on a straight line, min_segment 0.2 mm: 0.5.
+    // A 0.1 mm piece on a straight line, min_segment 0.2 mm, and the print
+    // margin of 4 decimals (10 × 0.0001 mm): (0.2 + 0.001 − 0.1)/0.2.
     let path = Path::from_strokes(vec![vec![
         [9.0, 15.0],
         [20.0, 15.0],
@@ -66,7 +67,7 @@ fn a_short_segment_costs_its_shortfall_over_min_segment() {
     let cost = cost_with(&profile("linuxcnc-gantry"), &path, 44.0, None);
     let short = terms(&cost, "segments");
     assert_eq!(short.len(), 1, "{cost:?}");
-    assert!((short[0] - 0.5).abs() < 1e-12, "{cost:?}");
+    assert!((short[0] - 0.505).abs() < 1e-12, "{cost:?}");
     assert!(near(cost.total, short[0]), "{cost:?}");
 }
 
@@ -197,4 +198,45 @@ fn no_machine_cost_exactly_when_every_export_check_passes() {
     }
     // Both sides of the promise were exercised.
     assert!(free > 0 && costly > 0, "free {free}, costly {costly}");
+}
+
+/// What the export writes, `check` passes: the printed digits move a
+/// length by up to `Profile::print_margin_mm`, so an arc the export sized
+/// at exactly `min_segment` came out a hair below it in the program, and
+/// check refused the program optimize had written (sample C on the gantry).
+/// Zig-zags of short legs with sharp turns make arcs sized by `min_segment`
+/// on every profile.
+#[test]
+fn check_passes_every_program_the_export_writes() {
+    let product = product("penalty");
+    let mut rng = Lcg(11);
+    let mut written = 0;
+    for name in SHIPPED {
+        let p = profile(name);
+        for _ in 0..16 {
+            let mut at = [6.0 + 4.0 * rng.unit(), 6.0 + 4.0 * rng.unit()];
+            let mut stroke = vec![at];
+            for k in 0..6 {
+                let leg = 0.6 + 2.5 * rng.unit();
+                let up = if k % 2 == 0 { 1.0 } else { -1.0 };
+                at = [at[0] + leg * (0.3 + rng.unit()), at[1] + up * leg * 2.0];
+                stroke.push(at);
+            }
+            let path = Path::from_strokes(vec![stroke]);
+            let amount = 60.0 + 120.0 * rng.unit();
+            let options = ExportOptions {
+                round_corners: true,
+                ..ExportOptions::default()
+            };
+            let out = export(&product, &path, amount, &p, &options).unwrap();
+            let Some(text) = &out.program else { continue };
+            written += 1;
+            let (report, _) = timplan::machine::check_program(&product, text, &p).unwrap();
+            assert!(
+                report.passed(),
+                "{name}: the export wrote it, check refuses it:\n{report}"
+            );
+        }
+    }
+    assert!(written > 20, "only {written} programs written");
 }

@@ -194,7 +194,8 @@ fn plan(
             speed,
             profile.arc_accel_mm_per_s2(),
             &stitch_points(product),
-            m.min_segment_mm,
+            // Arcs clear the limit by twice what measure asks of them.
+            m.min_segment_mm + 2.0 * profile.print_margin_mm(),
         );
         let solved = solve(
             product, &r.strokes, lambda, amount_mm3, profile, opts, piece_mm, text,
@@ -387,7 +388,13 @@ impl<'a> Planner<'a> {
             domain: checks::domain_overshoot(&plan.as_run.path, product),
             rate_excess: plan.feed.window_excess(profile),
             amount_miss: (plan.as_run.total_mm3() - amount_mm3).abs() / amount_mm3,
-            short: short_segments(&plan.run, profile.motion.min_segment_mm),
+            // What check reads is the printed program, whose lengths differ
+            // from the plan's by up to the print margin.
+            short: short_segments(
+                &plan.run,
+                profile.motion.min_segment_mm,
+                profile.print_margin_mm(),
+            ),
             keepout: check_keepout(
                 &canon,
                 &self.zones,

@@ -7,7 +7,7 @@
 //! | check | one term per | term |
 //! |---|---|---|
 //! | corners | slow corner that could not be rounded | `(r_min − r)/r_min`, `r = v_j/v` |
-//! | segments | element shorter than `min_segment` | `(ℓ_min − ℓ)/ℓ_min` |
+//! | segments | element shorter than `min_segment` + the print margin `m` | `(ℓ_min + m − ℓ)/ℓ_min` |
 //! | keep-out | move and zone too close | `δ/c`, `δ = h + c − d` (+ the depth inside the zone), `c` the clearance (`h` when it is 0) |
 //! | envelope | move and axis outside | the distance outside, in mm |
 //! | domain | stroke whose bead leaves the domain | the distance past the edge, in mm |
@@ -112,7 +112,7 @@ pub fn machine_cost(
         );
     }
     for s in &measured.short {
-        let shortfall = (s.min_segment_mm - s.length_mm).max(0.0) / s.min_segment_mm;
+        let shortfall = (s.needed_mm() - s.length_mm).max(0.0) / s.min_segment_mm;
         cost.add("segments", || s.to_string(), shortfall);
     }
     for k in &measured.keepout {

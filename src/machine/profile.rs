@@ -336,6 +336,14 @@ fn timing<'de, D: Deserializer<'de>>(d: D) -> Result<Timing, D::Error> {
 }
 
 impl Profile {
+    /// How far printing moves a length: ten units of the program's last
+    /// digit (both ends of a line, an arc's centre too, round to
+    /// `10^-decimals`). What the export plans must clear a limit by this
+    /// much, so that `check` on the printed program agrees with it.
+    pub fn print_margin_mm(&self) -> f64 {
+        10.0 * 10f64.powi(-(self.program.decimals as i32))
+    }
+
     /// The extension of the programs it runs: its template's (`ngc`,
     /// `gcode`, `nc`), else `nc`.
     pub fn program_extension(&self) -> &str {

@@ -169,6 +169,7 @@ pub fn check_program(
                     at: format!("line {}", mv.pos.line),
                     length_mm: len,
                     min_segment_mm: m.min_segment_mm,
+                    margin_mm: 0.0,
                 })
         })
         .collect();

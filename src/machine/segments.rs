@@ -15,6 +15,17 @@ pub struct ShortSegment {
     pub at: String,
     pub length_mm: f64,
     pub min_segment_mm: f64,
+    /// What a planned element must clear `min_segment_mm` by, so that it
+    /// still does once printed (`Profile::print_margin_mm`); 0 for a
+    /// program read back.
+    pub margin_mm: f64,
+}
+
+impl ShortSegment {
+    /// The length it needed: `min_segment_mm + margin_mm`.
+    pub fn needed_mm(&self) -> f64 {
+        self.min_segment_mm + self.margin_mm
+    }
 }
 
 impl std::fmt::Display for ShortSegment {
@@ -23,22 +34,32 @@ impl std::fmt::Display for ShortSegment {
             f,
             "strokes[{}] {} is {:.4} mm long, shorter than min_segment = {} mm",
             self.stroke, self.at, self.length_mm, self.min_segment_mm
-        )
+        )?;
+        if self.margin_mm > 0.0 && self.length_mm >= self.min_segment_mm {
+            write!(f, " and its {} mm for the printed digits", self.margin_mm)?;
+        }
+        Ok(())
     }
 }
 
-/// Every element shorter than `min_segment_mm` (zero-length ones included).
-pub fn short_segments(strokes: &[RunStroke], min_segment_mm: f64) -> Vec<ShortSegment> {
+/// Every element shorter than `min_segment_mm + margin_mm` (zero-length
+/// ones included).
+pub fn short_segments(
+    strokes: &[RunStroke],
+    min_segment_mm: f64,
+    margin_mm: f64,
+) -> Vec<ShortSegment> {
     let mut out = Vec::new();
     for (stroke, s) in strokes.iter().enumerate() {
         for (from, e) in s.pieces() {
             let length_mm = e.element.length(from);
-            if length_mm < min_segment_mm {
+            if length_mm < min_segment_mm + margin_mm {
                 out.push(ShortSegment {
                     stroke,
                     at: e.origin.to_string(),
                     length_mm,
                     min_segment_mm,
+                    margin_mm,
                 });
             }
         }
