@@ -8,6 +8,7 @@ mod machine_common;
 use machine_common::*;
 use timplan::gcode::canon::{Canon, Move};
 use timplan::gcode::rs274::{self, Rs274Dispenser};
+use timplan::machine::as_run::speed_profile;
 use timplan::machine::profile::Kind;
 use timplan::machine::{ExportOptions, ExportOutcome, Profile, check_program, export};
 use timplan::model::{Evaluation, Model, ModelOptions};
@@ -90,6 +91,51 @@ fn check_of_an_exported_program_reports_the_exports_metrics_for_every_profile() 
                 );
             }
             assert_eq!(e.metrics.converged, c.metrics.converged);
+        }
+    }
+}
+
+/// The report's speed profile is the as-run path's own pieces: the same
+/// `λ` bit for bit, one after another along the strokes; no piece is
+/// faster than the feed, and a valve's pump runs at its rate, `λ·v`, on
+/// every piece.
+#[test]
+fn the_speed_profile_is_the_as_run_paths_pieces_with_their_planned_speeds() {
+    let piece_mm = product("sample pad").domain.cell / 4.0;
+    for name in SHIPPED {
+        let p = profile(name);
+        for (what, path, amount, round) in cases() {
+            let out = export_ok(&p, &path, amount, round, what);
+            let canon: Vec<Canon> = out.moves.iter().map(|m| m.canon.clone()).collect();
+            let samples = speed_profile(&canon, &p, piece_mm).unwrap();
+            let lambdas = out.run_path.lambda_mm3_per_mm.clone().unwrap();
+            let sampled: Vec<f64> = samples.iter().map(|s| s.lambda_mm3_per_mm).collect();
+            assert_eq!(sampled, lambdas.concat(), "{name}, {what}");
+            let strokes = samples.last().map_or(0, |s| s.stroke + 1);
+            assert_eq!(strokes, out.run_path.strokes.len(), "{name}, {what}");
+            let mut along = 0.0;
+            for s in &samples {
+                assert_eq!(s.start_mm, along, "{name}, {what}");
+                along += s.length_mm;
+            }
+            let length = out.run_path.length_mm();
+            assert!((along - length).abs() <= 1e-9 * length, "{name}, {what}");
+            let feed = out.report.feed;
+            for s in &samples {
+                let v = s.speed_mm_per_s;
+                assert!(
+                    v > 0.0 && v <= feed.speed_mm_per_s * (1.0 + 1e-9),
+                    "{name}, {what}: {v} mm/s at a feed of {} mm/s",
+                    feed.speed_mm_per_s
+                );
+                if p.dispenser.kind == Kind::Valve {
+                    let rate = s.lambda_mm3_per_mm * v;
+                    assert!(
+                        (rate - feed.pump_rate_mm3_per_s).abs() <= 1e-9 * rate,
+                        "{name}, {what}: λ·v = {rate} mm³/s"
+                    );
+                }
+            }
         }
     }
 }

@@ -47,10 +47,53 @@ pub struct AsRunError {
     pub message: String,
 }
 
+/// One piece of the as-run path with the planned speed over it: what the
+/// report plots against the length along the path. The pieces and their
+/// `λ` are the as-run path's own, in its order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSample {
+    /// Length along the as-run path's strokes (their chords, travel left
+    /// out) to where the piece starts, mm.
+    pub start_mm: f64,
+    pub length_mm: f64,
+    /// Mean planned speed over the piece: its length over its time, mm/s.
+    pub speed_mm_per_s: f64,
+    pub lambda_mm3_per_mm: f64,
+    /// The as-run path's stroke the piece belongs to (from 0).
+    pub stroke: usize,
+}
+
 /// The as-run path of `moves` (machine coordinates, starting at
 /// `plan::START`) under `profile`, cut into pieces of at most `piece_mm`
 /// (the spec's `cell/4`).
 pub fn as_run(moves: &[Canon], profile: &Profile, piece_mm: f64) -> Result<AsRun, AsRunError> {
+    let mut out = Builder::default();
+    lay_moves(moves, profile, piece_mm, &mut out)?;
+    Ok(out.into_as_run(profile))
+}
+
+/// The pieces of [`as_run`]'s path with their planned speeds. Made apart
+/// from `as_run`, once for a chosen path, so that the optimizer's
+/// evaluations do not pay for the speeds.
+pub fn speed_profile(
+    moves: &[Canon],
+    profile: &Profile,
+    piece_mm: f64,
+) -> Result<Vec<RunSample>, AsRunError> {
+    let mut out = Builder {
+        samples: Some(Vec::new()),
+        ..Builder::default()
+    };
+    lay_moves(moves, profile, piece_mm, &mut out)?;
+    Ok(out.samples.unwrap_or_default())
+}
+
+fn lay_moves(
+    moves: &[Canon],
+    profile: &Profile,
+    piece_mm: f64,
+    out: &mut Builder,
+) -> Result<(), AsRunError> {
     let speeds = plan_speeds(moves, profile);
     let accel = profile.motion.max_accel_mm_per_s2;
     let d = &profile.dispenser;
@@ -60,7 +103,6 @@ pub fn as_run(moves: &[Canon], profile: &Profile, piece_mm: f64) -> Result<AsRun
         Kind::Valve => Some(d.rate_mm3_per_s),
         Kind::Analog | Kind::Axis => None,
     };
-    let mut out = Builder::default();
     let mut valve = Valve::default();
     let mut at = START;
     // An axis pump's volume for the next motion (its words ride with it).
@@ -167,7 +209,7 @@ pub fn as_run(moves: &[Canon], profile: &Profile, piece_mm: f64) -> Result<AsRun
         }
     }
     out.finish();
-    Ok(out.into_as_run(profile))
+    Ok(())
 }
 
 /// How a move's material is laid along it.
@@ -191,6 +233,10 @@ struct Builder {
     lambda: Vec<f64>,
     bead_mm3: f64,
     dots_mm3: f64,
+    /// `Some` to record each piece's planned speed ([`speed_profile`]).
+    samples: Option<Vec<RunSample>>,
+    /// Length laid so far, mm (kept only with `samples`).
+    laid_mm: f64,
 }
 
 impl Builder {
@@ -283,13 +329,22 @@ impl Builder {
             if chord <= 0.0 {
                 continue;
             }
+            let time = || planned.time_between(t0 * planned.len, t1 * planned.len, accel);
             let volume = match bead {
-                Bead::Rate(rate) => {
-                    rate * planned.time_between(t0 * planned.len, t1 * planned.len, accel)
-                }
+                Bead::Rate(rate) => rate * time(),
                 Bead::PerMm(per_mm) => per_mm * xy_len * (t1 - t0),
                 Bead::Volume(v) => v * (t1 - t0),
             };
+            if let Some(samples) = &mut self.samples {
+                samples.push(RunSample {
+                    start_mm: self.laid_mm,
+                    length_mm: chord,
+                    speed_mm_per_s: xy_len * (t1 - t0) / time(),
+                    lambda_mm3_per_mm: volume / chord,
+                    stroke: self.strokes.len(),
+                });
+                self.laid_mm += chord;
+            }
             self.points.push(p);
             self.lambda.push(volume / chord);
             self.bead_mm3 += volume;

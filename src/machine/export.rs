@@ -372,6 +372,16 @@ impl<'a> Planner<'a> {
         )
     }
 
+    /// The pieces of `plan`'s as-run path with their planned speeds
+    /// ([`super::as_run::speed_profile`]), for the report of one path.
+    pub fn speed_profile(
+        &self,
+        plan: &RunPlan,
+    ) -> Result<Vec<super::as_run::RunSample>, AsRunError> {
+        let canon: Vec<Canon> = plan.emitted.moves.iter().map(|m| m.canon.clone()).collect();
+        super::as_run::speed_profile(&canon, self.profile, self.product.domain.cell / 4.0)
+    }
+
     /// The export's checks, as numbers (steps 2–5 and 8).
     pub fn measure(&self, plan: &RunPlan, amount_mm3: f64) -> Measured {
         let product = self.product;

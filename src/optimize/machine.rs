@@ -5,6 +5,7 @@
 //! dots), the model evaluates that as-run path, and what the machine cannot
 //! do enters as `w_machine · L_machine` (`machine::penalty`).
 
+use crate::machine::as_run::RunSample;
 use crate::machine::export::{ExportOptions, Planner};
 use crate::machine::penalty::{MachineCost, machine_cost};
 use crate::machine::{Profile, cycle::CycleTime, feed::Feed};
@@ -105,6 +106,14 @@ impl<'a> MachineAware<'a> {
                 rounded_corners: plan.rounded.len(),
             },
         ))
+    }
+
+    /// The pieces of `path`'s as-run path with their planned speeds, for
+    /// the report: made once for the selected path, never per evaluation.
+    /// `None` when the machine cannot plan the path.
+    pub fn speed_profile(&self, path: &Path) -> Option<Vec<RunSample>> {
+        let plan = self.planner.plan_moves(path, self.amount_mm3).ok()?;
+        self.planner.speed_profile(&plan).ok()
     }
 }
 
