@@ -4,9 +4,10 @@
 //! "Study").
 
 use super::axis::nice_ticks;
+use super::chart::plot_frame;
 use super::frame::{label, line, px};
 use super::render::page;
-use super::style::{FRAME, GRID_LINE, MUTED, Rgb, num, text_width_px};
+use super::style::{GRID_LINE, MUTED, Rgb, num, text_width_px};
 use svg::node::element::{Group, Rectangle, Title};
 
 /// One series: a value per category, `None` where there is none.
@@ -181,14 +182,7 @@ pub fn bar_chart_svg(chart: &BarChart) -> String {
         }
         axis = axis.add(text);
     }
-    let frame = Rectangle::new()
-        .set("class", "plot")
-        .set("x", px(left))
-        .set("y", px(plot_top))
-        .set("width", px(plot_w))
-        .set("height", px(PLOT_H_PX))
-        .set("fill", "none")
-        .set("stroke", FRAME.hex());
+    let frame = plot_frame(left, plot_top, plot_w, PLOT_H_PX);
     page(width, height)
         .add(label(left, 22.0, &chart.title, 14.0, "start").set("font-weight", "bold"))
         .add(legend)

@@ -67,14 +67,7 @@ pub fn convergence_chart_svg(runs: &[RunHistory]) -> String {
         )
         .set("font-weight", "bold"),
     );
-    let plot_box = Rectangle::new()
-        .set("class", "plot")
-        .set("x", px(PLOT_LEFT_PX))
-        .set("y", px(PLOT_TOP_PX))
-        .set("width", px(PLOT_W_PX))
-        .set("height", px(PLOT_H_PX))
-        .set("fill", "none")
-        .set("stroke", FRAME.hex());
+    let plot_box = plot_frame(PLOT_LEFT_PX, PLOT_TOP_PX, PLOT_W_PX, PLOT_H_PX);
     let Some(y) = YAxis::fit(&all) else {
         let message = if runs.is_empty() {
             "no runs"
@@ -269,7 +262,19 @@ fn legend(runs: &[RunHistory]) -> Group {
     g
 }
 
-fn hline(x1: f64, x2: f64, y: f64) -> Line {
+/// A plot's frame, `(x, y)` its top left corner, px.
+pub(super) fn plot_frame(x: f64, y: f64, width: f64, height: f64) -> Rectangle {
+    Rectangle::new()
+        .set("class", "plot")
+        .set("x", px(x))
+        .set("y", px(y))
+        .set("width", px(width))
+        .set("height", px(height))
+        .set("fill", "none")
+        .set("stroke", FRAME.hex())
+}
+
+pub(super) fn hline(x1: f64, x2: f64, y: f64) -> Line {
     Line::new()
         .set("x1", px(x1))
         .set("y1", px(y))
@@ -277,7 +282,7 @@ fn hline(x1: f64, x2: f64, y: f64) -> Line {
         .set("y2", px(y))
 }
 
-fn vline(x: f64, y1: f64, y2: f64) -> Line {
+pub(super) fn vline(x: f64, y1: f64, y2: f64) -> Line {
     Line::new()
         .set("x1", px(x))
         .set("y1", px(y1))
