@@ -59,6 +59,7 @@ fn page<'a>(small: &'a SmallScene, converged: bool) -> ReportPage<'a> {
         best: small.scene(),
         best_metrics: metrics(0.917, converged),
         runs,
+        machine: None,
     }
 }
 

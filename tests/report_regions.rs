@@ -184,6 +184,7 @@ fn the_report_lists_each_region_and_draws_its_dry_cells() {
         best,
         best_metrics: metrics(),
         runs: vec![],
+        machine: None,
     };
     let html = report_html(&page).unwrap();
     let elements = parse(&html).unwrap();

@@ -148,6 +148,7 @@ fn row_colours(cool: &[f64], tab: &[f64]) -> Vec<[i32; 3]> {
         initial_voids: None,
         legend: vec![],
         regions: vec![],
+        as_run: false,
     };
     let elements = parse(&render_svg(&scene).unwrap()).unwrap();
     let panel = panels(&elements)[0];

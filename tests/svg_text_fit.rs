@@ -270,3 +270,26 @@ fn optimize_compare_and_study_pictures_fit_their_text() {
     ]);
     assert_fits(&study.join("study.svg"));
 }
+
+/// With a machine, the picture gains the as-run panel with its λ scale and
+/// the report the speed and λ chart with its reference labels.
+#[test]
+fn the_as_run_panel_and_the_speed_chart_fit_their_text() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("opt");
+    timplan(&[
+        "optimize",
+        "samples/a-ecu-pad.toml",
+        "--machine",
+        "linuxcnc-gantry",
+        "--runs",
+        "2",
+        "--evals",
+        "60",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_fits(&out.join("best.svg"));
+    assert_fits(&out.join("report.html"));
+}

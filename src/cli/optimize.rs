@@ -23,6 +23,7 @@ use timplan::optimize::runs::{
 use timplan::optimize::split::{SplitResult, optimize_split};
 use timplan::product::{CoolingGroup, Product};
 
+mod baseline;
 mod machine;
 mod outputs;
 mod report;
@@ -102,6 +103,11 @@ pub struct Args {
     /// machine's other limits are.
     #[arg(long, value_name = "SECONDS")]
     max_cycle_time: Option<f64>,
+    /// With --machine: the best.json of an earlier optimize of the same
+    /// product without --machine; the console, the report and best.json
+    /// then say what the machine cost (coverage and objective beside it).
+    #[arg(long, value_name = "BEST_JSON")]
+    baseline: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -147,6 +153,15 @@ pub fn run(args: Args) -> Result<Outcome> {
     // A bad profile is refused before the work, not after.
     let profile = args.machine.as_deref().map(inputs::profile).transpose()?;
     let limits = machine_limits(&args, profile.as_ref())?;
+    let baseline = match (&args.baseline, &profile) {
+        (None, _) => None,
+        (Some(file), None) => bail!(
+            "--baseline {}: the baseline is what a machine-aware optimization is compared with; \
+             give --machine M too",
+            file.display()
+        ),
+        (Some(file), Some(_)) => Some(baseline::Baseline::read(file, &product)?),
+    };
     let out_dir = args
         .out
         .clone()
@@ -249,10 +264,11 @@ pub fn run(args: Args) -> Result<Outcome> {
         Some(profile) => Some(machine::finish(
             &product,
             &mut optimized,
-            profile,
+            &MachineAware::new(&product, profile, model.default_amount_mm3, limits),
             limits,
             &out_dir,
             args.allow_unconverged,
+            baseline,
         )?),
         None => None,
     };
@@ -268,7 +284,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         seconds,
         evaluations: total,
         crosscheck: Some(cross.summary()),
-        machine: machine.as_ref().map(|m| (m.json(), m.report_lines())),
+        machine: machine.as_ref(),
         strokes: separate.is_some().then_some(strokes),
     };
     outputs::write_all(&out_dir, &run, &optimized, args.force)?;
@@ -278,6 +294,9 @@ pub fn run(args: Args) -> Result<Outcome> {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print!("{}", outputs::summary_text(&run, &optimized, &out_dir));
+        if let Some(b) = machine.as_ref().and_then(|m| m.baseline.as_ref()) {
+            println!("  {}", b.cost_line(outputs::best_path(&optimized).1));
+        }
         print!("{}", cross.summary_line());
     }
     if !cross.both.check.agree {

@@ -67,6 +67,7 @@ pub fn scene<'a>(
         initial_voids: None,
         legend,
         regions: Vec::new(),
+        as_run: false,
     }
 }
 

@@ -5,6 +5,7 @@
 //! chart and every run, ranked, with a thumbnail (`spec/optimizer.md`).
 
 use super::chart::{RunHistory, convergence_chart_svg};
+use super::machine_html::{MachineSection, machine_html};
 use super::render::{render_svg, thumbnail_svg};
 use super::scene::{Scene, SceneError};
 use super::style::{html_escape, num, percent, sig};
@@ -113,7 +114,7 @@ impl Metrics {
     }
 }
 
-fn overflow(ratio: Option<f64>) -> String {
+pub(super) fn overflow(ratio: Option<f64>) -> String {
     ratio.map_or_else(|| "none inside".into(), |r| format!("{r:.3}"))
 }
 
@@ -156,6 +157,8 @@ pub struct ReportPage<'a> {
     pub best_metrics: Metrics,
     /// Ranked, best first.
     pub runs: Vec<RunEntry<'a>>,
+    /// With a machine: the speed and `λ` chart and what the machine cost.
+    pub machine: Option<MachineSection<'a>>,
 }
 
 const CSS: &str = "\
@@ -253,15 +256,21 @@ pub fn report_html(page: &ReportPage) -> Result<String, SceneError> {
             .collect();
         out.push_str("<section>\n<h2>Convergence</h2>\n<div class=\"figure\">\n");
         out.push_str(&convergence_chart_svg(&histories));
+        out.push_str("\n</div>\n</section>\n</div>\n");
+    } else {
+        out.push_str("</div>\n");
+    }
+    if let Some(machine) = &page.machine {
+        out.push_str(&machine_html(machine, &page.best_metrics));
+    }
+    if !page.runs.is_empty() {
         out.push_str(
-            "\n</div>\n</section>\n</div>\n<h2>Runs, best first: converged runs first</h2>\n<p>Converged \
+            "<h2>Runs, best first: converged runs first</h2>\n<p>Converged \
              runs come first, each group by objective: a path that is not converged \
              (coverage &lt; 80 %, taboo &gt; 1 % or voids &gt; 5 %) is not usable, whatever \
              its objective.</p>\n",
         );
         out.push_str(&runs_html(&page.runs)?);
-    } else {
-        out.push_str("</div>\n");
     }
     out.push_str(&format!(
         "<footer>Written by timplan {}. Model: spec/model.md, version {}.</footer>\n</body>\n</html>\n",

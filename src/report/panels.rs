@@ -121,6 +121,16 @@ pub fn targets(scene: &Scene, frame: &Frame) -> Group {
 /// Panel "Path": faded target areas, initial voids, the bead as laid, its
 /// centre line with direction arrows, start and end markers, dots.
 pub fn path(scene: &Scene, frame: &Frame) -> Group {
+    let g = faded_targets(scene, frame);
+    match scene.path {
+        Some(p) => g.add(bead(&p.strokes, &p.dots, scene.bead_width_mm, frame)),
+        None => g,
+    }
+}
+
+/// The ground under a path: the target areas faded, initial voids, the
+/// domain's edge and the region outlines.
+pub fn faded_targets(scene: &Scene, frame: &Frame) -> Group {
     let voids = scene.initial_voids;
     let layer = cell_layer(scene.grid, |c| {
         if voids.is_some_and(|v| v[c]) {
@@ -133,11 +143,7 @@ pub fn path(scene: &Scene, frame: &Frame) -> Group {
     if let Some(edge) = domain_edge(scene, frame) {
         g = g.add(edge);
     }
-    g = g.add(outlines(scene, frame, 1.0));
-    if let Some(p) = scene.path {
-        g = g.add(bead(&p.strokes, &p.dots, scene.bead_width_mm, frame));
-    }
-    g
+    g.add(outlines(scene, frame, 1.0))
 }
 
 /// The strokes' finite points, strokes without any left out.

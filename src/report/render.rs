@@ -4,6 +4,7 @@
 
 use super::dry;
 use super::frame::{Frame, label, mm_axes, px};
+use super::lambda;
 use super::panels::{self, DEPOSIT_LEVELS};
 use super::scene::{CheckpointTitle, Scene, SceneError};
 use super::style::{
@@ -32,6 +33,9 @@ pub const HEADER_PX: f64 = 48.0;
 /// Panels per row before wrapping.
 pub const PANELS_PER_ROW: usize = 5;
 
+/// The title of the panel of the path as a machine lays it.
+pub const AS_RUN_TITLE: &str = "As the machine runs it: λ";
+
 const TICK_FONT_PX: f64 = 10.0;
 const TITLE_FONT_PX: f64 = 13.0;
 const TEXT_FONT_PX: f64 = 12.0;
@@ -39,9 +43,16 @@ const TEXT_FONT_PX: f64 = 12.0;
 enum Content<'s> {
     Targets,
     Path,
-    Deposit { v0: &'s [f64], max_v0: f64 },
+    Deposit {
+        v0: &'s [f64],
+        max_v0: f64,
+    },
     Checkpoint(usize),
     Dry,
+    /// The as-run path coloured by `λ` over `range`, mm³/mm.
+    AsRun {
+        range: [f64; 2],
+    },
 }
 
 struct Panel<'s> {
@@ -53,7 +64,7 @@ struct Panel<'s> {
 impl Panel<'_> {
     fn extra_right_px(&self) -> f64 {
         match self.content {
-            Content::Deposit { .. } => SCALE_BAR_PX,
+            Content::Deposit { .. } | Content::AsRun { .. } => SCALE_BAR_PX,
             _ => 0.0,
         }
     }
@@ -78,6 +89,13 @@ fn panels_of<'s>(scene: &Scene<'s>, titles: &[CheckpointTitle]) -> Vec<Panel<'s>
             note,
             content: Content::Path,
         });
+        if let (true, Some(range)) = (scene.as_run, lambda::range(p)) {
+            out.push(Panel {
+                title: AS_RUN_TITLE.into(),
+                note: lambda::note(p, range),
+                content: Content::AsRun { range },
+            });
+        }
     }
     if let Some(v0) = scene.deposit {
         let max_v0 = v0
@@ -255,8 +273,15 @@ fn draw_panel(scene: &Scene, panel: &Panel, frame: &Frame) -> Group {
         Content::Targets => panels::targets(scene, frame),
         Content::Path => panels::path(scene, frame),
         Content::Deposit { v0, max_v0 } => {
-            g = g.add(scale_bar(frame, max_v0));
+            g = g.add(scale_bar(frame, [0.0, max_v0], "mm³/cell"));
             panels::deposit(scene, v0, max_v0, frame)
+        }
+        Content::AsRun { range } => {
+            g = g.add(scale_bar(frame, range, "mm³/mm").set("class", "lambda-scale"));
+            match scene.path {
+                Some(p) => lambda::plot(scene, p, range, frame),
+                None => Group::new(),
+            }
         }
         Content::Checkpoint(k) => panels::checkpoint(scene, &scene.checkpoints[k], frame),
         Content::Dry => {
@@ -271,9 +296,9 @@ fn draw_panel(scene: &Scene, panel: &Panel, frame: &Frame) -> Group {
     }
 }
 
-/// The deposit's colour scale beside its plot: 0 at the bottom, `max_v0` at
-/// the top, in mm³ per cell.
-fn scale_bar(frame: &Frame, max_v0: f64) -> Group {
+/// A colour scale beside a plot: `lo` at the bottom, `hi` at the top, in
+/// `unit` (the deposit's mm³ per cell from 0, the as-run bead's mm³/mm).
+fn scale_bar(frame: &Frame, [lo, hi]: [f64; 2], unit: &str) -> Group {
     let (x, w) = (frame.right_px() + 30.0, 12.0);
     let (top, h) = (frame.top_px + 14.0, frame.height_px() - 14.0);
     let step = h / DEPOSIT_LEVELS as f64;
@@ -295,7 +320,7 @@ fn scale_bar(frame: &Frame, max_v0: f64) -> Group {
         label(
             x + w / 2.0,
             frame.top_px + 4.0,
-            "mm³/cell",
+            unit,
             TICK_FONT_PX,
             "middle",
         )
@@ -305,7 +330,7 @@ fn scale_bar(frame: &Frame, max_v0: f64) -> Group {
         labels = labels.add(label(
             x + w + 4.0,
             y + 3.5,
-            &sig(frac * max_v0),
+            &sig(lo + frac * (hi - lo)),
             TICK_FONT_PX,
             "start",
         ));

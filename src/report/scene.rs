@@ -55,6 +55,10 @@ pub struct Scene<'a> {
     /// a panel marks each region's cells left dry, labelled by its name.
     /// Empty leaves that panel out.
     pub regions: Vec<RegionCoverage>,
+    /// `path` is as a machine lays it (`spec/programs.md`, "The as-run
+    /// path": short pieces, `λ` per piece, dwell dots): a panel colours
+    /// its pieces by `λ` on a scale from the least to the most.
+    pub as_run: bool,
 }
 
 /// Why a scene cannot be drawn: its parts do not fit its grid.

@@ -440,6 +440,7 @@ impl SmallScene {
                 ("overflow ratio".into(), "0.090".into()),
             ],
             regions: vec![],
+            as_run: false,
         }
     }
 }

@@ -5,10 +5,12 @@
 //! `best.json` and the report.
 
 use super::Optimized;
+use super::baseline::Baseline;
 use crate::cli::export::{Checked, export_converged_with};
 use anyhow::{Context, Result};
 use serde_json::{Value, json};
 use std::path::{Path as FsPath, PathBuf};
+use timplan::machine::as_run::RunSample;
 use timplan::machine::{Profile, write_program};
 use timplan::optimize::machine::{MachineAware, MachineLimits, MachineScore};
 use timplan::path::Path;
@@ -26,6 +28,11 @@ pub struct MachineOutcome {
     pub program: Option<(PathBuf, String)>,
     /// The selected path's machine score.
     pub score: Option<MachineScore>,
+    /// The pieces of the selected path's as-run path with their planned
+    /// speeds (the report's chart); empty when it cannot be planned.
+    pub speed: Vec<RunSample>,
+    /// `--baseline`: the machine-free result to compare with.
+    pub baseline: Option<Baseline>,
 }
 
 /// Lines of a program shown in the report's preview, at each end.
@@ -46,11 +53,37 @@ impl MachineOutcome {
             "model_objective": score.map(|s| s.model_objective),
             "l_machine": score.map(|s| s.cost.total),
             "violations": score.map(|s| &s.cost.violations),
+            "as_run": self.as_run_json(),
+            "baseline": self.baseline.as_ref().map(Baseline::json),
             "runs": self.verdicts.iter().map(|(run, why)| json!({
                 "run": run,
                 "qualified": why.is_empty(),
                 "stopped_by": if why.is_empty() { Value::Null } else { json!(why) },
             })).collect::<Vec<_>>(),
+        })
+    }
+
+    /// The as-run path's length and the ranges of its speed and `λ`.
+    fn as_run_json(&self) -> Value {
+        let range = |value: fn(&RunSample) -> f64| {
+            let (lo, hi) = self
+                .speed
+                .iter()
+                .map(value)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                    (lo.min(x), hi.max(x))
+                });
+            if lo <= hi {
+                json!({"min": lo, "max": hi})
+            } else {
+                Value::Null
+            }
+        };
+        json!({
+            "length_mm": self.speed.iter().map(|p| p.length_mm).fold(0.0, |a, b| a + b),
+            "pieces": self.speed.len(),
+            "speed_mm_per_s": range(|p| p.speed_mm_per_s),
+            "lambda_mm3_per_mm": range(|p| p.lambda_mm3_per_mm),
         })
     }
 
@@ -142,15 +175,17 @@ pub fn program_file(dir: &FsPath, profile: &Profile) -> PathBuf {
 }
 
 /// Exports each candidate, selects, and writes the program of the
-/// selected path into `dir`.
+/// selected path into `dir`; `aware` is the machine the runs scored on.
 pub fn finish(
     product: &Product,
     optimized: &mut Optimized,
-    profile: &Profile,
+    aware: &MachineAware,
     limits: MachineLimits,
     dir: &FsPath,
     allow_unconverged: bool,
+    baseline: Option<Baseline>,
 ) -> Result<MachineOutcome> {
+    let profile = aware.profile();
     let options = MachineAware::export_options(limits);
     let check = |path: &Path| -> Result<Checked> {
         export_converged_with(product, path, profile, options.clone(), allow_unconverged)
@@ -187,6 +222,10 @@ pub fn finish(
         }
     }
     let score = super::outputs::best_machine(optimized).cloned();
+    // Once, for the selected path: the runs' evaluations never pay for it.
+    let speed = aware
+        .speed_profile(super::outputs::best_path(optimized).0)
+        .unwrap_or_default();
     let program = match chosen.as_ref().and_then(|c| c.program()) {
         Some(text) => {
             let file = program_file(dir, profile);
@@ -203,5 +242,7 @@ pub fn finish(
         verdicts,
         program,
         score,
+        speed,
+        baseline,
     })
 }

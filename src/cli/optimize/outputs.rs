@@ -1,6 +1,7 @@
 //! What `timplan optimize` writes and prints: `best.json`, `runs.csv`, the
 //! pictures and report (`report`), the `--json` summary and the text one.
 
+use super::machine::MachineOutcome;
 use super::{OUTPUT_FILES, Optimized};
 use crate::cli::evaluate::{evaluation_json, fixed, regions_json};
 use anyhow::Result;
@@ -28,8 +29,8 @@ pub struct RunInfo<'a> {
     /// The best path's cross-check against the Hele-Shaw model, in words
     /// (`spec/hele-shaw.md`), for the report.
     pub crosscheck: Option<String>,
-    /// `--machine`: best.json's `machine` object and the report's lines.
-    pub machine: Option<(Value, Vec<(String, String)>)>,
+    /// `--machine`: what the machine made of the result.
+    pub machine: Option<&'a MachineOutcome>,
     /// `--strokes`, when the product has separate groups of cooling regions
     /// (else it chose nothing, and the outputs do not name it).
     pub strokes: Option<Strokes>,
@@ -237,8 +238,8 @@ pub fn best_json(run: &RunInfo, optimized: &Optimized, regions: &[RegionCoverage
         }
     }
     map.insert("config".into(), config_json(run));
-    if let Some((machine, _)) = &run.machine {
-        map.insert("machine".into(), machine.clone());
+    if let Some(machine) = run.machine {
+        map.insert("machine".into(), machine.json());
     }
     value
 }
@@ -307,8 +308,8 @@ pub fn summary_json(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> V
         "seconds": run.seconds,
         "evals": run.evaluations,
     });
-    if let (Some((machine, _)), Some(map)) = (&run.machine, summary.as_object_mut()) {
-        map.insert("machine".into(), machine.clone());
+    if let (Some(machine), Some(map)) = (run.machine, summary.as_object_mut()) {
+        map.insert("machine".into(), machine.json());
     }
     let Some(map) = summary.as_object_mut() else {
         return summary;

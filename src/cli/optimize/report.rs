@@ -3,6 +3,7 @@
 //! show the model's own grids (deposit, squeezed checkpoints, voids).
 
 use super::Optimized;
+use super::machine::MachineOutcome;
 use super::outputs::{RunInfo, best_scored_path, restarts_name, strategy_text};
 use crate::cli::picture::{metrics, region_cover};
 use anyhow::Result;
@@ -12,7 +13,9 @@ use timplan::optimize::runs::{RunResult, Runs};
 use timplan::optimize::split::Joined;
 use timplan::path::Path;
 use timplan::product::{Product, RegionCoverage, RegionMasks};
-use timplan::report::{self, ReportPage, RunEntry, Scene};
+use timplan::report::{
+    self, MachineCost, MachineSection, ReportPage, RunEntry, Scene, SpeedChart, SpeedPiece,
+};
 
 /// A path evaluated on a product, with the grids kept for its picture.
 struct Picture<'a> {
@@ -90,10 +93,23 @@ pub fn render(run: &RunInfo, optimized: &Optimized) -> Result<Rendered> {
     let best_scene = || {
         let mut scene = best.scene(title);
         scene.regions = regions.clone();
+        scene.as_run = run.machine.is_some();
         scene
     };
     let svg = report::render_svg(&best_scene())?;
 
+    let speed: Vec<SpeedPiece> = run.machine.map_or_else(Vec::new, |m| {
+        m.speed
+            .iter()
+            .map(|p| SpeedPiece {
+                start_mm: p.start_mm,
+                length_mm: p.length_mm,
+                speed_mm_per_s: p.speed_mm_per_s,
+                lambda_mm3_per_mm: p.lambda_mm3_per_mm,
+                stroke: p.stroke,
+            })
+            .collect()
+    });
     let areas = areas(run, optimized);
     // Every run's best path, evaluated again for its thumbnail.
     let mut pictures: Vec<(usize, &RunResult, bool, Picture)> = Vec::new();
@@ -147,9 +163,35 @@ pub fn render(run: &RunInfo, optimized: &Optimized) -> Result<Rendered> {
         best: best_scene(),
         best_metrics: metrics(&best.evaluation),
         runs: entries,
+        machine: run.machine.and_then(|m| machine_section(run, m, &speed)),
     };
     let html = report::report_html(&page)?;
     Ok(Rendered { svg, html, regions })
+}
+
+/// The report's machine section: the speed and `λ` chart of the selected
+/// path, and the baseline (or how to give one).
+fn machine_section<'a>(
+    run: &RunInfo,
+    machine: &MachineOutcome,
+    speed: &'a [SpeedPiece],
+) -> Option<MachineSection<'a>> {
+    let feed = machine.score.as_ref()?.feed;
+    let cost = match &machine.baseline {
+        Some(b) => MachineCost::Baseline(b.report(run.config)),
+        None => MachineCost::NotCompared(super::baseline::how_to_compare(
+            run.product_file,
+            run.config,
+        )),
+    };
+    Some(MachineSection {
+        speed: SpeedChart {
+            pieces: speed,
+            feed_mm_per_s: feed.speed_mm_per_s,
+            planned_lambda_mm3_per_mm: feed.lambda_mm3_per_mm,
+        },
+        cost,
+    })
 }
 
 fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
@@ -202,8 +244,8 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
     if let Some(line) = &run.crosscheck {
         lines.push(("cross-check (Hele-Shaw model)".into(), line.clone()));
     }
-    if let Some((_, machine)) = &run.machine {
-        lines.extend(machine.iter().cloned());
+    if let Some(machine) = run.machine {
+        lines.extend(machine.report_lines());
     }
     match optimized {
         Optimized::Whole(runs) => {
