@@ -52,7 +52,7 @@ pub fn note(path: &Path, [lo, hi]: [f64; 2]) -> String {
 
 /// The panel: faded target areas, the bead in runs of pieces of one colour
 /// level (round caps, so a run overlaps the next by half a bead), a thin
-/// centre line, and each dot as a white disc with a dark rim.
+/// centre line, and each dot as a dark ring around the bead.
 pub fn plot(scene: &Scene, path: &Path, range: [f64; 2], frame: &Frame) -> Group {
     let px = frame.mm_per_px();
     let mut beads = Group::new()
@@ -78,9 +78,11 @@ pub fn plot(scene: &Scene, path: &Path, range: [f64; 2], frame: &Frame) -> Group
         }
         centre = centre.add(Polyline::new().set("points", points_attr(stroke)));
     }
+    // A ring just outside the bead, so that the bead's colour under a dot
+    // (the slow first and last pieces) still shows.
     let mut dots = Group::new()
         .set("class", "dwell-dots")
-        .set("fill", "#ffffff")
+        .set("fill", "none")
         .set("stroke", INK.hex())
         .set("stroke-width", mm(1.5 * px));
     for d in path
@@ -92,7 +94,7 @@ pub fn plot(scene: &Scene, path: &Path, range: [f64; 2], frame: &Frame) -> Group
             Circle::new()
                 .set("cx", mm(d.at[0]))
                 .set("cy", mm(d.at[1]))
-                .set("r", mm(scene.bead_width_mm / 2.0)),
+                .set("r", mm(scene.bead_width_mm / 2.0 + 2.0 * px)),
         );
     }
     panels::faded_targets(scene, frame)
