@@ -25,6 +25,19 @@ pub fn range(path: &Path) -> Option<[f64; 2]> {
         })
 }
 
+/// The colour scale for a range of `λ`: the range itself, widened about
+/// its middle to at least 2 % of its top, so that a bead of one `λ` up to
+/// the planner's rounding (a valve's constant feed) shows as one colour,
+/// not as noise stretched over the whole scale.
+pub fn scale([lo, hi]: [f64; 2]) -> [f64; 2] {
+    let min_span = 0.02 * hi.abs();
+    if hi - lo >= min_span {
+        return [lo, hi];
+    }
+    let mid = 0.5 * (lo + hi);
+    [mid - 0.5 * min_span, mid + 0.5 * min_span]
+}
+
 /// Where `λ` sits on the scale `[lo, hi]`, quantised to the scale's
 /// levels (0 the least); a path of one `λ` sits at the top.
 pub fn level(lambda: f64, [lo, hi]: [f64; 2]) -> usize {
@@ -126,6 +139,17 @@ fn runs(stroke: &[[f64; 2]], lambda: &[f64], range: [f64; 2]) -> Vec<(Vec<[f64; 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_scale_spans_at_least_two_percent_of_its_top() {
+        assert_eq!(scale([0.1, 0.3]), [0.1, 0.3]);
+        let [lo, hi] = scale([21.44, 21.440001]);
+        assert!((hi - lo - 0.02 * 21.440001).abs() < 1e-12);
+        assert!(lo < 21.44 && hi > 21.440001);
+        // Every piece of such a bead is one colour, mid-scale.
+        let l = [level(21.44, [lo, hi]), level(21.440001, [lo, hi])];
+        assert_eq!(l[0], l[1]);
+    }
 
     #[test]
     fn pieces_of_one_level_run_together_and_a_change_starts_a_run() {

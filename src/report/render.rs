@@ -93,7 +93,9 @@ fn panels_of<'s>(scene: &Scene<'s>, titles: &[CheckpointTitle]) -> Vec<Panel<'s>
             out.push(Panel {
                 title: AS_RUN_TITLE.into(),
                 note: lambda::note(p, range),
-                content: Content::AsRun { range },
+                content: Content::AsRun {
+                    range: lambda::scale(range),
+                },
             });
         }
     }
