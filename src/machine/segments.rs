@@ -134,7 +134,7 @@ mod tests {
     #[test]
     fn zero_and_short_segments_are_named() {
         let s = RunStroke::from_polyline(&[[0.0, 0.0], [0.1, 0.0], [0.1, 0.0], [5.0, 0.0]]);
-        let short = short_segments(&[s], 0.2);
+        let short = short_segments(&[s], 0.2, 0.0);
         let at: Vec<&str> = short.iter().map(|v| v.at.as_str()).collect();
         assert_eq!(at, ["segment [0]→[1]", "segment [1]→[2]"]);
         assert!((short[0].length_mm - 0.1).abs() < 1e-12);
