@@ -160,9 +160,10 @@ pub fn round_corners(
             let k = corner.vertex;
             let turn = std::f64::consts::PI - corner.interior_angle_deg.to_radians();
             half_turn[k] = turn / 2.0;
-            // `min_segment_mm` comes with the caller's print margin: the
-            // arc as printed must not come out a hair below the limit.
-            let radius = min_radius.max(min_segment_mm / turn.max(1e-12));
+            // 1e-6 over min_segment, so that the arc's length in floating
+            // point never comes out a hair below it (the caller adds the
+            // print margin for the printed digits).
+            let radius = min_radius.max(min_segment_mm * (1.0 + 1e-6) / turn.max(1e-12));
             let t = radius * (turn / 2.0).tan();
             let room = dist(points[k - 1], points[k]).min(dist(points[k], points[k + 1])) / 2.0;
             let reason = if keep.iter().any(|q| dist(*q, points[k]) <= 1e-9) {

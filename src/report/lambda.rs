@@ -25,17 +25,17 @@ pub fn range(path: &Path) -> Option<[f64; 2]> {
         })
 }
 
-/// The colour scale for a range of `λ`: the range itself, widened about
-/// its middle to at least 2 % of its top, so that a bead of one `λ` up to
-/// the planner's rounding (a valve's constant feed) shows as one colour,
-/// not as noise stretched over the whole scale.
+/// The colour scale for a range of `λ`: the range itself, widened
+/// downwards to at least 2 % of its top, so that a bead of one `λ` up to
+/// the planner's rounding (a valve's constant feed) shows as one colour at
+/// the top (as a path of one `λ` does), not as noise stretched over the
+/// whole scale.
 pub fn scale([lo, hi]: [f64; 2]) -> [f64; 2] {
     let min_span = 0.02 * hi.abs();
     if hi - lo >= min_span {
         return [lo, hi];
     }
-    let mid = 0.5 * (lo + hi);
-    [mid - 0.5 * min_span, mid + 0.5 * min_span]
+    [hi - min_span, hi]
 }
 
 /// Where `λ` sits on the scale `[lo, hi]`, quantised to the scale's
@@ -145,10 +145,11 @@ mod tests {
         assert_eq!(scale([0.1, 0.3]), [0.1, 0.3]);
         let [lo, hi] = scale([21.44, 21.440001]);
         assert!((hi - lo - 0.02 * 21.440001).abs() < 1e-12);
-        assert!(lo < 21.44 && hi > 21.440001);
-        // Every piece of such a bead is one colour, mid-scale.
-        let l = [level(21.44, [lo, hi]), level(21.440001, [lo, hi])];
-        assert_eq!(l[0], l[1]);
+        assert!(lo < 21.44 && hi == 21.440001);
+        // Every piece of such a bead is one colour: the top's.
+        for l in [21.44, 21.4400005, 21.440001] {
+            assert_eq!(level(l, [lo, hi]), DEPOSIT_LEVELS - 1);
+        }
     }
 
     #[test]
