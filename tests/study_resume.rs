@@ -9,10 +9,8 @@ use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 use study_support::*;
 
-/// Long enough runs (9 × 4 000 evaluations, one thread) that a stop lands
-/// between the first finished runs and the last. With 1 000, an idle
-/// machine finished the 7 runs left after the second in the time the test
-/// took to send the signal (a fresh-clone run saw exit 0).
+/// Long enough runs (9 × 4 000 evaluations, one thread, about 1 s each)
+/// that a stop lands between the first finished runs and the last.
 const SLOW: [&str; 4] = ["--evals", "4000", "--threads", "1"];
 
 /// A study's output files and its runs without timings.
@@ -39,12 +37,21 @@ fn assert_matches_uninterrupted(s: &Setup, dir: &str) {
 /// Starts the study, waits until `lines` runs are journalled, sends
 /// `signal`, and returns how many lines the stopped study left.
 fn stop_mid_way(s: &Setup, signal: &str, lines: usize) -> usize {
-    let mut child = s
-        .study_command("out", &SLOW)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    use std::os::unix::process::CommandExt;
+    let mut command = s.study_command("out", &SLOW);
+    command.stdout(Stdio::null()).stderr(Stdio::null());
+    // A test run started in the background (`cmd &` in a script) inherits
+    // SIGINT ignored, and so would the study: it then ran to its end and
+    // exited 0. The study gets SIGINT's default action, as in a terminal.
+    // SAFETY: between fork and exec only signal(2), which is
+    // async-signal-safe, is called.
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    let mut child = command.spawn().unwrap();
     let journal = s.path("out/runs.jsonl");
     let deadline = Instant::now() + Duration::from_secs(300);
     loop {
