@@ -301,3 +301,83 @@ fn a_program_where_a_path_is_expected_is_named_as_one() {
         assert!(err.contains("--machine"), "{args:?}: {err}");
     }
 }
+
+/// `evaluate PRODUCT -` (the evaluation service for scripts, issue 15's
+/// Optuna comparison): every fixture's path, fed on stdin among bad lines,
+/// scores what the independent implementation computed; a bad line gets
+/// its line number and an error, and the service goes on.
+#[test]
+fn evaluate_on_stdin_scores_each_line_as_the_fixtures_and_survives_bad_lines() {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    for dir in fixture_cases() {
+        let (product, path) = case_files(&dir);
+        let want = read_json(&dir.join("expected.json"));
+        let one_line = serde_json::to_string(&read_json(std::path::Path::new(&path))).unwrap();
+        let input = format!(
+            "{one_line}\nnot json\n\n{{\"strokes\": [[[1.0, 1.0]]]}}\n{{\"strokes\": 3}}\n{one_line}\n"
+        );
+        let mut child = Command::new(env!("CARGO_BIN_EXE_timplan"))
+            .args(["evaluate", &product, "-"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(input.as_bytes())
+            .unwrap();
+        let out = child.wait_with_output().unwrap();
+        let case = dir.display();
+        assert!(
+            out.status.success(),
+            "{case}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        // Line 3 is empty and skipped: one answer per path line.
+        let numbers: Vec<u64> = lines.iter().map(|l| l["line"].as_u64().unwrap()).collect();
+        assert_eq!(numbers, [1, 2, 4, 5, 6], "{case}");
+        for good in [&lines[0], &lines[4]] {
+            for key in [
+                "objective",
+                "coverage",
+                "taboo",
+                "void",
+                "overflow_ratio",
+                "lost_mm3",
+            ] {
+                match (good[key].as_f64(), want[key].as_f64()) {
+                    (Some(g), Some(w)) => assert!(metric_agrees(g, w), "{case} {key}: {g} vs {w}"),
+                    _ => assert_eq!(good[key], want[key], "{case} {key}"),
+                }
+            }
+            assert_eq!(good["converged"], want["converged"], "{case}");
+        }
+        for (bad, says) in [
+            (&lines[1], "not valid JSON"),
+            (&lines[2], "lays nothing"),
+            (&lines[3], "strokes"),
+        ] {
+            let error = bad["error"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{case}: {bad}"));
+            assert!(
+                error.contains("stdin, line") && error.contains(says),
+                "{case}: {error}"
+            );
+        }
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            stderr.contains("3 line(s) of stdin could not be evaluated"),
+            "{case}: {stderr}"
+        );
+    }
+}

@@ -1,11 +1,15 @@
-//! `timplan evaluate PRODUCT PATH [--json] [--steps N] [--model M]`.
+//! `timplan evaluate PRODUCT PATH [--json] [--steps N] [--model M]`, and
+//! `timplan evaluate PRODUCT -`: one path.json per line of stdin, one JSON
+//! line out per path (an evaluation service for scripts).
 
 use super::model_choice::ModelChoice;
 use super::{Outcome, inputs};
 use anyhow::Result;
-use timplan::model::{Evaluation, MODEL_VERSION, Model, ModelOptions};
+use timplan::machine::Profile;
+use timplan::model::{Evaluation, MODEL_VERSION, Model, ModelOptions, Workspace};
 use timplan::optimize::machine::{MachineAware, MachineLimits, MachineScore};
-use timplan::product::{RegionCoverage, RegionMasks};
+use timplan::path::Path;
+use timplan::product::{Product, RegionCoverage, RegionMasks};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -23,6 +27,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<Outcome> {
+    if args.input.path.as_os_str() == "-" {
+        return run_batch(&args);
+    }
     // A path.json with --machine is evaluated as the machine lays it, as
     // `optimize --machine` scores it (a program is its own as-run path).
     let planned_on = match &args.input.machine {
@@ -30,49 +37,18 @@ pub fn run(args: Args) -> Result<Outcome> {
         _ => None,
     };
     let (product, path) = args.input.load()?;
-    let options = ModelOptions {
-        steps: args.steps as usize,
-        ..args.model.options()
-    };
+    let options = args.model_options();
     let model = Model::new(&product, options);
     inputs::print_warnings(&args.input.product, &model);
     let mut ws = model.workspace();
-    let (eval, machine) = match &planned_on {
-        None => (model.evaluate(&path, &mut ws)?, None),
-        Some(profile) => {
-            let aware = MachineAware::new(
-                &product,
-                profile,
-                path.amount_mm3.unwrap_or(model.default_amount_mm3),
-                MachineLimits::default(),
-            );
-            let (eval, score) = aware.evaluate(&model, &path, &mut ws).ok_or_else(|| {
-                anyhow::anyhow!(
-                    "{}: {} cannot plan this path, or its as-run squeeze does not settle (timplan check gives the machine's report)",
-                    args.input.path.display(),
-                    profile.name
-                )
-            })?;
-            (eval, Some(score))
-        }
-    };
+    let (eval, machine) = evaluate_path(&product, &model, planned_on.as_ref(), &path, &mut ws)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.path.display()))?;
     let regions = super::picture::region_cover(&RegionMasks::new(&product), &ws);
     if args.json {
         let mut json = evaluation_json(&eval);
         if let Some(m) = &machine {
-            // spec: terms.machine is L_machine; the objective adds
-            // w_machine times it to the model's L of the as-run path.
             json["terms"]["machine"] = m.cost.total.into();
-            json["machine"] = serde_json::json!({
-                "profile": planned_on.as_ref().map(|p| p.name.clone()),
-                "w_machine": product.objective.w_machine,
-                "model_objective": m.model_objective,
-                "l_machine": m.cost.total,
-                "violations": m.cost.violations,
-                "feed_mm_per_min": m.feed.feed_mm_per_min,
-                "cycle_time_s": m.cycle.total_s,
-                "rounded_corners": m.rounded_corners,
-            });
+            json["machine"] = machine_json(m, planned_on.as_ref(), product.objective.w_machine);
         }
         json["model"] = options.routing.name().into();
         json["regions"] = regions_json(&regions);
@@ -87,6 +63,138 @@ pub fn run(args: Args) -> Result<Outcome> {
             print!("{}", machine_text(m, product.objective.w_machine));
         }
         print!("{}", regions_text(&regions));
+    }
+    Ok(Outcome::Ok)
+}
+
+impl Args {
+    fn model_options(&self) -> ModelOptions {
+        ModelOptions {
+            steps: self.steps as usize,
+            ..self.model.options()
+        }
+    }
+}
+
+/// The model's evaluation of `path`; with a profile, as that machine lays
+/// it (the objective adds `w_machine · L_machine`, as `optimize --machine`
+/// scores a candidate).
+fn evaluate_path(
+    product: &Product,
+    model: &Model,
+    profile: Option<&Profile>,
+    path: &Path,
+    ws: &mut Workspace,
+) -> Result<(Evaluation, Option<MachineScore>), String> {
+    match profile {
+        None => model
+            .evaluate(path, ws)
+            .map(|e| (e, None))
+            .map_err(|e| e.to_string()),
+        Some(profile) => {
+            let aware = MachineAware::new(
+                product,
+                profile,
+                path.amount_mm3.unwrap_or(model.default_amount_mm3),
+                MachineLimits::default(),
+            );
+            let (eval, score) = aware.evaluate(model, path, ws).ok_or_else(|| {
+                format!(
+                    "{} cannot plan this path, or its as-run squeeze does not settle (timplan \
+                     check gives the machine's report)",
+                    profile.name
+                )
+            })?;
+            Ok((eval, Some(score)))
+        }
+    }
+}
+
+/// spec: `terms.machine` is `L_machine`; the objective adds `w_machine`
+/// times it to the model's `L` of the as-run path.
+fn machine_json(m: &MachineScore, profile: Option<&Profile>, w_machine: f64) -> serde_json::Value {
+    serde_json::json!({
+        "profile": profile.map(|p| p.name.clone()),
+        "w_machine": w_machine,
+        "model_objective": m.model_objective,
+        "l_machine": m.cost.total,
+        "violations": m.cost.violations,
+        "feed_mm_per_min": m.feed.feed_mm_per_min,
+        "cycle_time_s": m.cycle.total_s,
+        "rounded_corners": m.rounded_corners,
+    })
+}
+
+/// `timplan evaluate PRODUCT -`: an evaluation service for scripts (an
+/// external optimizer, a parameter sweep). Every line of stdin is one
+/// path.json object; every line of stdout is the `--json` object of its
+/// evaluation with `"line": n` (from 1), in input order, flushed per line
+/// so that a caller can ask and read in turn. A line that is not a usable
+/// path gives `{"line": n, "error": "..."}` and the service goes on; empty
+/// lines are skipped. The model and its buffers are built once.
+fn run_batch(args: &Args) -> Result<Outcome> {
+    use std::io::{BufRead, Write};
+    let product = inputs::product(&args.input.product)?;
+    let profile = args
+        .input
+        .machine
+        .as_deref()
+        .map(inputs::profile)
+        .transpose()?;
+    let options = args.model_options();
+    let model = Model::new(&product, options);
+    inputs::print_warnings(&args.input.product, &model);
+    let mut ws = model.workspace();
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    let mut failed = 0usize;
+    for (i, line) in std::io::stdin().lock().lines().enumerate() {
+        let n = i + 1;
+        let line = line.map_err(|e| anyhow::anyhow!("stdin, line {n}: cannot read: {e}"))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let where_ = format!("stdin, line {n}");
+        let evaluated = Path::from_json_str(&line, &where_)
+            .map_err(|e| e.to_string())
+            .and_then(|path| {
+                if path.lays_nothing() {
+                    return Err(format!(
+                        "{where_}: the path lays nothing: its strokes have zero total length \
+                         and it has no dots; give at least one stroke with two distinct points, \
+                         or a dot"
+                    ));
+                }
+                evaluate_path(&product, &model, profile.as_ref(), &path, &mut ws)
+                    .map_err(|e| format!("{where_}: {e}"))
+            });
+        let json = match evaluated {
+            Ok((eval, machine)) => {
+                let mut json = evaluation_json(&eval);
+                if let Some(m) = &machine {
+                    json["terms"]["machine"] = m.cost.total.into();
+                    json["machine"] =
+                        machine_json(m, profile.as_ref(), product.objective.w_machine);
+                }
+                json["model"] = options.routing.name().into();
+                json["line"] = n.into();
+                json
+            }
+            Err(error) => {
+                failed += 1;
+                serde_json::json!({ "line": n, "error": error })
+            }
+        };
+        let written = writeln!(out, "{json}").and_then(|_| out.flush());
+        if written.is_err() {
+            // The reader has gone (a closed pipe): nothing more to serve.
+            break;
+        }
+    }
+    if failed > 0 {
+        eprintln!(
+            "timplan: {failed} line(s) of stdin could not be evaluated (their lines carry \"error\")"
+        );
     }
     Ok(Outcome::Ok)
 }

@@ -32,7 +32,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Metrics and objective terms of one path on a product (spec/model.md).
+    /// Metrics and objective terms of one path on a product (spec/model.md); PATH `-` evaluates one path.json per line of stdin, one JSON line out each.
     Evaluate(evaluate::Args),
     /// The program for a machine, written only when every check passes.
     Export(export::ExportArgs),
