@@ -52,6 +52,8 @@ fn same_seed_gives_the_same_bits_on_one_and_two_threads() {
     let settings = [
         (Strategy::COARSE_TO_FINE, Restarts::None),
         (Strategy::COARSE_TO_FINE, Restarts::Ipop),
+        (Strategy::TOUR, Restarts::None),
+        (Strategy::TOUR, Restarts::Ipop),
         (Strategy::Direct, Restarts::None),
     ];
     for (strategy, restarts) in settings {
@@ -179,7 +181,7 @@ fn both_strategies_spend_exactly_the_budget_on_k_segment_strokes() {
     let product = small_pad();
     let model = Model::new(&product, ModelOptions::default());
     let problem = Problem::whole(&model, 20.0, 16.0);
-    for strategy in [Strategy::Direct, Strategy::COARSE_TO_FINE] {
+    for strategy in [Strategy::Direct, Strategy::COARSE_TO_FINE, Strategy::TOUR] {
         // K = 5 (coarse: 3 segments cut into 2, 2, 1 pieces), 41 evaluations.
         let cfg = RunsConfig {
             strategy,
@@ -288,4 +290,64 @@ fn median_of_an_even_count_is_the_mean_of_the_middle_two() {
         fake_run(3, 0.2, true),
     ];
     assert!((select(runs).unwrap().median_best_objective() - 0.25).abs() < 1e-15);
+}
+
+/// A U of three 6 mm bars around a notch (issue 15: on sample C, a U,
+/// most runs from the window centre settled on one arm and the base).
+const U_PAD: &str = r#"
+name = "U pad"
+[domain]
+width = 30.0
+height = 26.0
+cell = 1.0
+[process]
+gap = 0.4
+bead_width = 2.0
+[[cooling]]
+outer = [[3.0, 3.0], [27.0, 3.0], [27.0, 23.0], [21.0, 23.0], [21.0, 9.0], [9.0, 9.0], [9.0, 23.0], [3.0, 23.0]]
+"#;
+
+/// The tour start puts every run's first stroke over the whole U, so that
+/// the runs converge where those from the window centre mostly do not:
+/// the runs' first candidates already reach both arms, and, on the same
+/// seed and budget, more runs converge and their median is lower.
+#[test]
+fn tour_starts_reach_both_arms_of_a_u_and_converge_more_often_than_the_centre() {
+    let product = Product::from_toml_str(U_PAD, "U pad").unwrap();
+    let model = Model::new(&product, ModelOptions::default());
+    let problem = Problem::whole(&model, 30.0, 26.0);
+    let run = |strategy| {
+        let cfg = RunsConfig {
+            strategy,
+            ..config(8, 240, (5, 10), 11)
+        };
+        optimize(&problem, &cfg, None, &Progress::default()).unwrap()
+    };
+    let (tour, centre) = (run(Strategy::TOUR), run(Strategy::COARSE_TO_FINE));
+    let converged =
+        |r: &timplan::optimize::runs::Runs| r.runs.iter().filter(|r| r.converged()).count();
+    // The first candidate of a run is its start mean: the first point of
+    // its history. From a tour, every run's first stroke covers more than
+    // any from the centre.
+    let first = |r: &timplan::optimize::runs::Runs| -> Vec<f64> {
+        r.runs.iter().map(|r| r.history[0]).collect()
+    };
+    let (tf, cf) = (first(&tour), first(&centre));
+    assert!(
+        tf.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+            < cf.iter().fold(f64::INFINITY, |a, &b| a.min(b)),
+        "first objectives from a tour {tf:?}, from the centre {cf:?}"
+    );
+    assert!(
+        converged(&tour) > converged(&centre),
+        "converged: tour {}, centre {}",
+        converged(&tour),
+        converged(&centre)
+    );
+    assert!(
+        converged(&tour) >= 7,
+        "tour: {} of 8 converged",
+        converged(&tour)
+    );
+    assert!(tour.median_best_objective() < centre.median_best_objective());
 }

@@ -52,11 +52,13 @@ pub struct Args {
     /// What a run does when it stagnates.
     #[arg(long, value_enum, default_value_t = RestartsArg::None)]
     restarts: RestartsArg,
-    /// How each run spends its budget: `coarse-to-fine` searches strokes
-    /// of ⌈K/2⌉ segments (each cut in two) for the first half, then all
-    /// K + 1 points from the best of them; `direct` is the paper's set-up,
-    /// one CMA-ES from the window centre.
-    #[arg(long, value_enum, default_value_t = StrategyArg::CoarseToFine)]
+    /// How each run spends its budget: `tour` starts from a stroke through
+    /// cluster centres of the cooling surface (clustered per run) with
+    /// σ0 = 0.05, searches strokes of ⌈K/2⌉ segments (each cut in two) for
+    /// the first half, then all K + 1 points from the best of them;
+    /// `coarse-to-fine` does the same from the window centre with σ0 = 1/6;
+    /// `direct` is the paper's set-up, one CMA-ES from the window centre.
+    #[arg(long, value_enum, default_value_t = StrategyArg::Tour)]
     strategy: StrategyArg,
     /// `auto`: one stroke per group of cooling regions (regions whose
     /// outlines, grown by the bead width, overlap), joined by travel with
@@ -135,6 +137,7 @@ enum StrokesArg {
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum StrategyArg {
     CoarseToFine,
+    Tour,
     Direct,
 }
 
@@ -193,6 +196,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         },
         strategy: match args.strategy {
             StrategyArg::CoarseToFine => Strategy::COARSE_TO_FINE,
+            StrategyArg::Tour => Strategy::TOUR,
             StrategyArg::Direct => Strategy::Direct,
         },
         ..RunsConfig::default()

@@ -9,4 +9,5 @@ pub mod machine;
 pub mod runs;
 pub mod search;
 pub mod split;
+pub mod start;
 pub mod study;

@@ -60,22 +60,48 @@ pub enum Strategy {
     CoarseToFine {
         coarse_share: f64,
         refine_sigma: f64,
+        start: Start,
     },
 }
 
+/// Where the first phase of a run starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    /// Every free point at the window centre with the run's `σ0` (the
+    /// spec's, the paper's).
+    Centre,
+    /// A stroke through cluster centres of the cooling surface, clustered
+    /// per run ([`super::start::tour`]), with step size `sigma0`: the start
+    /// already spans the surface, so the first steps refine it rather than
+    /// search the whole window. The centre and the run's `σ0` where the
+    /// window holds too little of the surface.
+    Tour { sigma0: f64 },
+}
+
 impl Strategy {
-    /// The default of `timplan optimize`: half the budget coarse, then
-    /// σ = 0.03 (measured on the serpentine fixture; see the module docs of
-    /// `run`).
+    /// Half the budget coarse from the window centre, then σ = 0.03
+    /// (measured on the serpentine fixture; see the module docs of `run`).
+    /// The default before [`Strategy::TOUR`], and the study's.
     pub const COARSE_TO_FINE: Strategy = Strategy::CoarseToFine {
         coarse_share: 0.5,
         refine_sigma: 0.03,
+        start: Start::Centre,
+    };
+
+    /// The default of `timplan optimize`: [`Strategy::COARSE_TO_FINE`]
+    /// whose coarse phase starts from a tour of the cooling surface
+    /// ([`Start::Tour`]) with σ0 = 0.05 (the module docs of `run` give
+    /// the figures).
+    pub const TOUR: Strategy = Strategy::CoarseToFine {
+        coarse_share: 0.5,
+        refine_sigma: 0.03,
+        start: Start::Tour { sigma0: 0.05 },
     };
 }
 
 impl Default for RunsConfig {
     /// The defaults of `timplan optimize`: the spec's ("CMA-ES" and "Runs"),
-    /// but [`Strategy::COARSE_TO_FINE`].
+    /// but [`Strategy::TOUR`].
     fn default() -> Self {
         RunsConfig {
             runs: 16,
@@ -85,7 +111,7 @@ impl Default for RunsConfig {
             restarts: Restarts::None,
             population: None,
             sigma0: 1.0 / 6.0,
-            strategy: Strategy::COARSE_TO_FINE,
+            strategy: Strategy::TOUR,
         }
     }
 }

@@ -98,6 +98,11 @@ impl SearchSpace {
         self.segments + 1 - usize::from(self.start.is_some()) - usize::from(self.end.is_some())
     }
 
+    /// The fixed start and end points, if any.
+    pub fn fixed_points(&self) -> (Option<Point>, Option<Point>) {
+        (self.start, self.end)
+    }
+
     /// Coordinates the CMA-ES searches.
     pub fn dimension(&self) -> usize {
         2 * self.free_points()

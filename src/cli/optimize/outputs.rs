@@ -13,7 +13,7 @@ use timplan::model::{Evaluation, MODEL_VERSION};
 use timplan::optimize::cmaes::Restarts;
 use timplan::optimize::groups::{Strokes, travel_mm};
 use timplan::optimize::machine::MachineScore;
-use timplan::optimize::runs::{RunResult, Runs, RunsConfig, Strategy};
+use timplan::optimize::runs::{RunResult, Runs, RunsConfig, Start, Strategy};
 use timplan::optimize::split::Joined;
 use timplan::path::Path;
 use timplan::product::{Product, RegionCoverage};
@@ -90,9 +90,16 @@ pub fn strategy_text(s: Strategy) -> String {
         Strategy::CoarseToFine {
             coarse_share,
             refine_sigma,
+            start,
         } => {
+            let from = match start {
+                Start::Centre => String::new(),
+                Start::Tour { sigma0 } => {
+                    format!(", from a tour of the cooling surface with σ0 = {sigma0}")
+                }
+            };
             format!(
-                "coarse-to-fine ({:.0} % of the budget coarse, then σ = {refine_sigma})",
+                "coarse-to-fine ({:.0} % of the budget coarse{from}, then σ = {refine_sigma})",
                 100.0 * coarse_share
             )
         }

@@ -27,13 +27,41 @@
 //! (tolerance band; no run converges either way), 0.621 against 0.591
 //! over 6 seeds.
 //!
-//! `--strategy direct` is the paper's set-up.
+//! Why the coarse phase starts from a tour of the cooling surface
+//! ([`Strategy::TOUR`], the default since issue 15): from the window centre
+//! most runs on a product that is not a blob around the centre settle next
+//! to their start. On sample C (a U) 7, 6 and 3 of 16 runs converged at
+//! seeds 0, 1, 2; on sample B, 9 of 16 runs ended as a disc at the centre
+//! (objective 0.095 against 0.03 for a good run). From a tour (release
+//! build, defaults 16 × 1 000, seeds 0, 1, 2; medians of the runs' bests):
+//! - C: 16/16 converged at every seed (median 0.066, 0.064, 0.065, against
+//!   0.320, 0.262, 0.407 from the centre); B: median 0.044, 0.042, 0.044
+//!   (against 0.095); G: 0.051, 0.052, 0.049 (against 0.098, 0.070, 0.068);
+//!   A, E, F a little lower; D 0.757–0.764 against 0.766–0.774. Every run
+//!   of every sample converged.
+//! - σ0 of the tour start, on B (seeds 0, 1), C (seed 1) and an unseen
+//!   frame: 0.03, 0.05, 0.08 and 0.1 gave B medians of 0.042–0.044,
+//!   0.044/0.042, 0.047/0.048, 0.047/0.045; 0.05 converged the most frame
+//!   runs (5/8, against 2–3/8). The choice is not sharp below 0.08; with
+//!   1/6 half of B's runs still fell into the disc.
+//! - At Optuna's budget (8 × 1 000, `K` 5..10), medians at seeds 0, 1, 2:
+//!   the serpentine fixture 0.049, 0.057, 0.053 (coarse-to-fine from the
+//!   centre 0.062, 0.061, 0.064; Optuna's CmaEsSampler on this model
+//!   0.086). On an unseen T-shaped pad the tour did worse than
+//!   coarse-to-fine at two seeds of three (0.134, 0.126 against 0.097,
+//!   0.099; Optuna 0.141): the start is not better everywhere.
+//!
+//! `--strategy direct` is the paper's set-up; `--strategy coarse-to-fine`
+//! the default before the tour, and the study's.
 
-use super::{BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, Strategy, run_seed};
+use super::{
+    BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, Start, Strategy, run_seed,
+};
 use crate::model::{Evaluation, Workspace};
 use crate::optimize::cmaes::{CmaesConfig, Minimized, minimize_batch};
 use crate::optimize::machine::MachineScore;
 use crate::optimize::search::{SearchSpace, subdivide};
+use crate::optimize::start::tour;
 use crate::path::Path;
 use rayon::prelude::*;
 use std::sync::Mutex;
@@ -166,14 +194,23 @@ pub fn run_one(
         Strategy::CoarseToFine {
             coarse_share,
             refine_sigma,
+            start,
         } if coarse_segments < segments
             && (1..budget).contains(&((coarse_share * budget as f64) as usize)) =>
         {
             let coarse_budget = (coarse_share * budget as f64) as usize;
             let coarse = problem.space(coarse_segments)?;
             let to_fine = |c: &[f64]| space.encode(&subdivide(&coarse.points(c), segments));
+            let tour = match start {
+                Start::Centre => None,
+                // Its own stream: the clusters do not shift the CMA-ES's.
+                Start::Tour { sigma0 } => {
+                    tour(problem.model, &coarse, run_seed(seed, 2)).map(|mean0| (mean0, sigma0))
+                }
+            };
+            let (mean0, sigma0) = tour.unwrap_or_else(|| (coarse.centre(), config.sigma0));
             let first = evaluator.phase(
-                &cmaes(coarse.centre(), config.sigma0, seed),
+                &cmaes(mean0, sigma0, seed),
                 coarse_budget,
                 config,
                 &space,

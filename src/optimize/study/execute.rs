@@ -115,12 +115,16 @@ pub fn run_study(
     // carries it, so a merge of shards reports exactly what one machine does.
     let hele_shaw: Vec<Model> = models.iter().map(crosscheck::hele_shaw_of).collect();
     // The spec's defaults (the paper's set-up): centre start, σ0 = 1/6, no
-    // restarts; run i of every configuration has the same seed and K.
+    // restarts; run i of every configuration has the same seed and K. The
+    // strategy is pinned to the one the journals so far were written with:
+    // the study identity has no strategy field, so a resumed study must not
+    // change it under its recorded runs.
     let runs_config = RunsConfig {
         runs: grid.runs,
         evaluations: grid.evals,
         segments: grid.segments,
         seed: grid.seed,
+        strategy: runs::Strategy::COARSE_TO_FINE,
         ..RunsConfig::default()
     };
     let unwatched = runs::Progress::default();
