@@ -21,11 +21,11 @@ G00 Z{{ safe_z }}
 G00 X{{ stroke.start.x }} Y{{ stroke.start.y }}
 G01 Z{{ dispense_z }} F{{ approach_feed }}
 {{ stroke.setpoint }}
-{{ on }}
+{{ stroke.on }}
 {{ stroke.pre_flow }}
 {% for move in stroke.moves %}
 {% set g = {"line": "G01", "cw": "G02", "ccw": "G03"}[move.kind] %}
-{{ g }} X{{ move.x }} Y{{ move.y }}{{ " I" ~ move.i ~ " J" ~ move.j if move.kind != "line" else "" }}{{ move.pump }}{{ " F" ~ feed if loop.first else "" }}
+{{ g }} X{{ move.x }} Y{{ move.y }}{{ " I" ~ move.i ~ " J" ~ move.j if move.kind != "line" else "" }}{{ move.pump }}{{ " F" ~ stroke.feed if loop.first else "" }}
 {% endfor %}
 {{ stroke.post_flow }}
 {{ off }}

@@ -22,11 +22,11 @@ G0 Z{{ safe_z }} F{{ rapid_feed }}
 G0 X{{ stroke.start.x }} Y{{ stroke.start.y }} F{{ rapid_feed }}
 G1 Z{{ dispense_z }} F{{ approach_feed }}
 {{ stroke.setpoint }}
-{{ on }}
+{{ stroke.on }}
 {{ stroke.pre_flow }}
 {% for move in stroke.moves %}
 {% set g = {"line": "G1", "cw": "G2", "ccw": "G3"}[move.kind] %}
-{{ g }} X{{ move.x }} Y{{ move.y }}{{ " I" ~ move.i ~ " J" ~ move.j if move.kind != "line" else "" }}{{ move.pump }}{{ " F" ~ feed if loop.first else "" }}
+{{ g }} X{{ move.x }} Y{{ move.y }}{{ " I" ~ move.i ~ " J" ~ move.j if move.kind != "line" else "" }}{{ move.pump }}{{ " F" ~ stroke.feed if loop.first else "" }}
 {% endfor %}
 {{ stroke.post_flow }}
 {{ off }}

@@ -72,6 +72,23 @@ pub fn as_run(moves: &[Canon], profile: &Profile, piece_mm: f64) -> Result<AsRun
     Ok(out.into_as_run(profile))
 }
 
+/// [`as_run`], and what each of `moves` lays (mm³, one entry per move):
+/// the export sums it per stroke to give each stroke its own amount
+/// (`spec/programs.md`, Dispenser kinds: per-stroke amounts).
+pub fn as_run_by_move(
+    moves: &[Canon],
+    profile: &Profile,
+    piece_mm: f64,
+) -> Result<(AsRun, Vec<f64>), AsRunError> {
+    let mut out = Builder {
+        by_move: Some(vec![0.0; moves.len()]),
+        ..Builder::default()
+    };
+    lay_moves(moves, profile, piece_mm, &mut out)?;
+    let by_move = out.by_move.take().unwrap_or_default();
+    Ok((out.into_as_run(profile), by_move))
+}
+
 /// The pieces of [`as_run`]'s path with their planned speeds. Made apart
 /// from `as_run`, once for a chosen path, so that the optimizer's
 /// evaluations do not pay for the speeds.
@@ -117,6 +134,7 @@ fn lay_moves(
         })
     };
     for (index, canon) in moves.iter().enumerate() {
+        out.index = index;
         match *canon {
             Canon::Setpoint { value } => {
                 if let Some(analog) = &d.analog {
@@ -237,6 +255,10 @@ struct Builder {
     samples: Option<Vec<RunSample>>,
     /// Length laid so far, mm (kept only with `samples`).
     laid_mm: f64,
+    /// `Some` to add up what each move lays ([`as_run_by_move`]).
+    by_move: Option<Vec<f64>>,
+    /// The move being laid.
+    index: usize,
 }
 
 impl Builder {
@@ -256,6 +278,13 @@ impl Builder {
                 volume_mm3: volume,
             });
             self.dots_mm3 += volume;
+            self.count(volume);
+        }
+    }
+
+    fn count(&mut self, volume: f64) {
+        if let Some(slot) = self.by_move.as_mut().and_then(|v| v.get_mut(self.index)) {
+            *slot += volume;
         }
     }
 
@@ -348,6 +377,7 @@ impl Builder {
             self.points.push(p);
             self.lambda.push(volume / chord);
             self.bead_mm3 += volume;
+            self.count(volume);
             last = p;
         }
     }

@@ -139,10 +139,16 @@ pub fn domain(overshoot: &[DomainOvershoot]) -> Check {
 pub const AMOUNT_TOLERANCE: f64 = 1e-3;
 
 /// The amount is what was asked (spec/programs.md, Dispenser kinds): bead
-/// plus dots within 0.1 % of it.
-pub fn amount(run: &super::as_run::AsRun, requested_mm3: f64) -> Check {
+/// plus dots within 0.1 % of it; where the strokes lay amounts of their
+/// own (`strokes`, else empty), each stroke's within 0.1 % of its share.
+pub fn amount(
+    run: &super::as_run::AsRun,
+    requested_mm3: f64,
+    strokes: &[super::export::StrokeAmount],
+) -> Check {
     let total = run.total_mm3();
-    let problems: Vec<String> = ((total - requested_mm3).abs() > AMOUNT_TOLERANCE * requested_mm3)
+    let mut problems: Vec<String> = ((total - requested_mm3).abs()
+        > AMOUNT_TOLERANCE * requested_mm3)
         .then(|| {
             format!(
                 "bead {:.3} mm³ + dwells {:.3} mm³ = {total:.3} mm³, not the {requested_mm3:.3} mm³ \
@@ -158,32 +164,65 @@ pub fn amount(run: &super::as_run::AsRun, requested_mm3: f64) -> Check {
         })
         .into_iter()
         .collect();
+    for (i, s) in strokes.iter().enumerate() {
+        if s.miss() > AMOUNT_TOLERANCE {
+            problems.push(format!(
+                "strokes[{i}] lays {:.3} mm³ (bead and its dwells), not its share of {:.3} mm³",
+                s.laid_mm3, s.target_mm3
+            ));
+        }
+    }
     Check::from_violations(
         "amount",
         &problems,
         format!(
-            "bead {:.3} mm³ + dwells {:.3} mm³ = {total:.3} mm³",
-            run.bead_mm3, run.dots_mm3
+            "bead {:.3} mm³ + dwells {:.3} mm³ = {total:.3} mm³{}",
+            run.bead_mm3,
+            run.dots_mm3,
+            if strokes.is_empty() {
+                String::new()
+            } else {
+                format!(", each of the {} strokes its own share", strokes.len())
+            }
         ),
         "the program does not lay the amount asked for".into(),
     )
 }
 
 /// Step 2: the pump rate inside the rate window (a valve's feed inside
-/// the feed range).
-pub fn rate(feed: &Feed, profile: &Profile) -> Check {
+/// the feed range), for each stroke's feed (`feeds`, one per stroke).
+pub fn rate(feeds: &[Feed], profile: &Profile) -> Check {
     let d = &profile.dispenser;
-    let problems: Vec<String> = feed.problem(profile).into_iter().collect();
-    Check::from_violations(
-        "rate window",
-        &problems,
+    let words = |feed: &Feed| {
         format!(
             "pump at {:.3} mm³/s{}, F{} mm/min",
             feed.pump_rate_mm3_per_s,
             feed.setpoint
                 .map_or(String::new(), |q| format!(" (setpoint {q})")),
             feed.feed_mm_per_min,
+        )
+    };
+    let one = feeds.windows(2).all(|w| w[0] == w[1]);
+    let (problems, summary): (Vec<String>, String) = match feeds.first() {
+        Some(feed) if one => (feed.problem(profile).into_iter().collect(), words(feed)),
+        _ => (
+            feeds
+                .iter()
+                .enumerate()
+                .filter_map(|(i, f)| f.problem(profile).map(|p| format!("strokes[{i}]: {p}")))
+                .collect(),
+            feeds
+                .iter()
+                .enumerate()
+                .map(|(i, f)| format!("strokes[{i}] {}", words(f)))
+                .collect::<Vec<_>>()
+                .join("; "),
         ),
+    };
+    Check::from_violations(
+        "rate window",
+        &problems,
+        summary,
         format!(
             "this bead does not fit the dispenser (rate {}..{} mm³/s)",
             d.rate_min_mm3_per_s, d.rate_max_mm3_per_s

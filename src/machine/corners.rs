@@ -66,18 +66,31 @@ impl std::fmt::Display for SlowCorner {
     }
 }
 
+/// The speed of stroke `s` among `speeds_mm_per_s` (one per stroke; the
+/// last serves any stroke past the list, so one speed serves all).
+fn speed_of(speeds_mm_per_s: &[f64], s: usize) -> f64 {
+    speeds_mm_per_s
+        .get(s)
+        .or(speeds_mm_per_s.last())
+        .copied()
+        .unwrap_or(f64::NAN)
+}
+
 /// Every interior vertex of every stroke whose junction speed is below
-/// `min_ratio·v` (spec step 3). Vertices next to a zero-length segment have
-/// no angle; the segment check reports them.
+/// `min_ratio·v` (spec step 3), `v` the stroke's own feed speed
+/// (`speeds_mm_per_s`, one per stroke: spec/programs.md, Dispenser kinds,
+/// per-stroke amounts). Vertices next to a zero-length segment have no
+/// angle; the segment check reports them.
 pub fn slow_corners(
     strokes: &[Stroke],
-    speed_mm_per_s: f64,
+    speeds_mm_per_s: &[f64],
     accel_mm_per_s2: f64,
     deviation_mm: f64,
     min_ratio: f64,
 ) -> Vec<SlowCorner> {
     let mut out = Vec::new();
     for (stroke, points) in strokes.iter().enumerate() {
+        let speed_mm_per_s = speed_of(speeds_mm_per_s, stroke);
         for vertex in 1..points.len().saturating_sub(1) {
             let (a, p, b) = (points[vertex - 1], points[vertex], points[vertex + 1]);
             let (Some(arrive), Some(leave)) = (
@@ -130,8 +143,9 @@ pub struct Rounding {
     pub unrounded: Vec<UnroundedCorner>,
 }
 
-/// Replaces each slow corner by a tangent arc of radius `≥ v²/a` (so the
-/// head keeps the feed through it) that fits inside half of each
+/// Replaces each slow corner by a tangent arc of radius `≥ v²/a`, `v` its
+/// stroke's own speed in `speeds_mm_per_s` (so the head keeps the feed
+/// through it) that fits inside half of each
 /// neighbouring segment (spec step 3). The arc is at least `min_segment_mm`
 /// long too: a larger radius only lets the head go faster, and an arc
 /// shorter than the shortest move the controller runs well would fail the
@@ -142,16 +156,17 @@ pub struct Rounding {
 pub fn round_corners(
     strokes: &[Stroke],
     slow: &[SlowCorner],
-    speed_mm_per_s: f64,
+    speeds_mm_per_s: &[f64],
     accel_mm_per_s2: f64,
     keep: &[Point],
     min_segment_mm: f64,
 ) -> Rounding {
-    let min_radius = speed_mm_per_s * speed_mm_per_s / accel_mm_per_s2;
     let mut rounded = Vec::new();
     let mut unrounded = Vec::new();
     let mut out = Vec::new();
     for (s, points) in strokes.iter().enumerate() {
+        let speed_mm_per_s = speed_of(speeds_mm_per_s, s);
+        let min_radius = speed_mm_per_s * speed_mm_per_s / accel_mm_per_s2;
         let n = points.len();
         // setback[k]: tangent distance of the arc at vertex k, 0 if sharp.
         let mut setback = vec![0.0; n];
@@ -291,7 +306,7 @@ mod tests {
     #[test]
     fn right_angle_is_slow_and_named_with_its_factor() {
         let strokes = vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]];
-        let slow = slow_corners(&strokes, 50.0, 1500.0, 0.02, 0.5);
+        let slow = slow_corners(&strokes, &[50.0], 1500.0, 0.02, 0.5);
         assert_eq!(slow.len(), 1);
         let c = &slow[0];
         assert_eq!((c.stroke, c.vertex, c.at), (0, 1, [10.0, 0.0]));
@@ -303,15 +318,15 @@ mod tests {
             [10.0, 0.0],
             [20.0, 10f64.to_radians().tan() * 10.0],
         ]];
-        assert!(slow_corners(&gentle, 50.0, 1500.0, 0.02, 0.5).is_empty());
+        assert!(slow_corners(&gentle, &[50.0], 1500.0, 0.02, 0.5).is_empty());
     }
 
     #[test]
     fn rounding_puts_a_tangent_arc_of_radius_v2_over_a() {
         // v = 50 mm/s, a = 1500 → r = 1.6667 mm; a 90° corner sets back r.
         let strokes = vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]];
-        let slow = slow_corners(&strokes, 50.0, 1500.0, 0.02, 0.5);
-        let r = round_corners(&strokes, &slow, 50.0, 1500.0, &[], 0.2);
+        let slow = slow_corners(&strokes, &[50.0], 1500.0, 0.02, 0.5);
+        let r = round_corners(&strokes, &slow, &[50.0], 1500.0, &[], 0.2);
         assert!(r.unrounded.is_empty());
         let e = &r.strokes[0].elements;
         assert_eq!(e.len(), 3);
@@ -349,9 +364,9 @@ mod tests {
         // v = 5 mm/s, a = 1500: v²/a = 0.0167 mm, a 90° arc of 0.026 mm. With
         // min_segment 0.2 mm the radius grows to 0.2/(π/2) = 0.127 mm.
         let strokes = vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]];
-        let slow = slow_corners(&strokes, 5.0, 1500.0, 0.0001, 0.99);
+        let slow = slow_corners(&strokes, &[5.0], 1500.0, 0.0001, 0.99);
         assert_eq!(slow.len(), 1);
-        let r = round_corners(&strokes, &slow, 5.0, 1500.0, &[], 0.2);
+        let r = round_corners(&strokes, &slow, &[5.0], 1500.0, &[], 0.2);
         assert!(r.unrounded.is_empty());
         let radius = r.rounded[0].radius_mm;
         assert_relative_eq!(
@@ -366,8 +381,8 @@ mod tests {
     fn corners_without_room_or_on_stitch_points_stay_sharp_with_a_reason() {
         // 2 mm legs: half is 1 mm < r = 1.667 mm.
         let short = vec![vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]]];
-        let slow = slow_corners(&short, 50.0, 1500.0, 0.02, 0.5);
-        let r = round_corners(&short, &slow, 50.0, 1500.0, &[], 0.2);
+        let slow = slow_corners(&short, &[50.0], 1500.0, 0.02, 0.5);
+        let r = round_corners(&short, &slow, &[50.0], 1500.0, &[], 0.2);
         assert_eq!(r.unrounded.len(), 1);
         assert!(
             r.unrounded[0].reason.contains("1.667"),
@@ -375,8 +390,8 @@ mod tests {
             r.unrounded[0].reason
         );
         let long = vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]];
-        let slow = slow_corners(&long, 50.0, 1500.0, 0.02, 0.5);
-        let r = round_corners(&long, &slow, 50.0, 1500.0, &[[10.0, 0.0]], 0.2);
+        let slow = slow_corners(&long, &[50.0], 1500.0, 0.02, 0.5);
+        let r = round_corners(&long, &slow, &[50.0], 1500.0, &[[10.0, 0.0]], 0.2);
         assert!(r.unrounded[0].reason.contains("stitch point"));
         assert_eq!(r.strokes[0], RunStroke::from_polyline(&long[0]));
     }

@@ -8,9 +8,10 @@
 //! profile's decimals; user text reaches it only through `comment()`, which
 //! strips whatever could end the comment or the line.
 
+use super::feed::Feed;
 use super::geometry::Element;
 use super::plan::{Label, PlannedMove, ProgramPlan, START};
-use super::profile::{DwellUnit, Kind, Profile};
+use super::profile::{Analog, DwellUnit, Kind, Profile, PumpAxis};
 use super::render::{Numbers, inert_text, layout, render};
 use crate::gcode::canon::Canon;
 use serde::Serialize;
@@ -43,6 +44,8 @@ pub enum EmitError {
          so it would read as a full circle"
     )]
     DegenerateArc { label: Label, decimals: u32 },
+    #[error("strokes[{stroke}] has no feed to run at")]
+    NoFeed { stroke: usize },
     #[error(
         "the program needs block number N{number}, more than the profile's \
          program.sequence_digits = {digits} digits (use a larger line_number_step \
@@ -77,6 +80,12 @@ struct StrokeCtx {
     /// Whole blocks, empty when there is none: the setpoint (`M68 E0 Q…`),
     /// the pre- and post-flow (a dwell, or a pump-axis move).
     setpoint: String,
+    /// The dispenser-on block with this stroke's setpoint where the on
+    /// command carries it (grbl `M4 S…`).
+    on: String,
+    /// This stroke's F (spec/programs.md, Dispenser kinds: each stroke's
+    /// feed lays its own amount).
+    feed: String,
     pre_flow: String,
     post_flow: String,
     moves: Vec<MoveCtx>,
@@ -136,6 +145,63 @@ impl PumpWords<'_> {
     }
 }
 
+/// One stroke's feed as the program words it: the F word, the setpoint (an
+/// analog pump's), the block that sets it or the on command that carries
+/// it, and an axis pump's feed for pre- and post-flow.
+struct StrokeWords {
+    feed: Feed,
+    f: (f64, String),
+    setpoint: Option<(f64, String)>,
+    setpoint_block: String,
+    on_text: String,
+    /// An axis pump's pre- and post-flow move the axis alone, as fast as it
+    /// delivers the dispensing rate, so that they take the profile's times.
+    pump_feed: Option<(f64, String)>,
+}
+
+impl StrokeWords {
+    fn new(
+        feed: &Feed,
+        num: &Numbers,
+        analog: Option<&Analog>,
+        axis: Option<&PumpAxis>,
+        on: Option<&str>,
+    ) -> Self {
+        let setpoint = feed.setpoint.map(|q| num.round(q));
+        let (setpoint_block, on_text) = match (analog, &setpoint) {
+            (Some(a), Some((_, q))) => match &a.command {
+                Some(command) => (
+                    format!("{command} {}{q}", a.word),
+                    on.unwrap_or_default().to_string(),
+                ),
+                None => (
+                    String::new(),
+                    format!("{} {}{q}", on.unwrap_or_default(), a.word),
+                ),
+            },
+            _ => (String::new(), on.unwrap_or_default().to_string()),
+        };
+        StrokeWords {
+            feed: *feed,
+            f: num.round(feed.feed_mm_per_min),
+            setpoint,
+            setpoint_block,
+            on_text,
+            pump_feed: axis.map(|a| num.round(60.0 * feed.pump_rate_mm3_per_s / a.mm3_per_unit)),
+        }
+    }
+}
+
+/// `value` of every stroke's feed for a comment: the one value when the
+/// strokes share it, else each stroke's in turn, `a / b`.
+fn per_stroke_text(words: &[StrokeWords], value: impl Fn(&StrokeWords) -> String) -> String {
+    let mut texts: Vec<String> = words.iter().map(value).collect();
+    if texts.windows(2).all(|w| w[0] == w[1]) {
+        texts.truncate(1);
+    }
+    texts.join(" / ")
+}
+
 /// Renders `plan` for `profile` and lists the moves the text must produce.
 pub fn emit(
     plan: &ProgramPlan,
@@ -166,7 +232,6 @@ fn build(
     let (dispense_z, dispense_z_text) = num.round(profile.dispense_z_machine_mm());
     let (snap_z, snap_z_text) =
         num.round(profile.dispense_z_machine_mm() + profile.heights.snap_off_mm);
-    let feed = num.round(plan.feed.feed_mm_per_min);
     let approach = num.round(profile.approach_feed_mm_per_min());
     let axis = d.axis.as_ref().filter(|_| d.kind == Kind::Axis);
     let mut pump = axis.map(|a| PumpWords {
@@ -177,9 +242,6 @@ fn build(
         target: 0.0,
         printed: 0.0,
     });
-    // An axis pump's pre- and post-flow move the axis alone, as fast as it
-    // delivers the dispensing rate, so that they take the profile's times.
-    let pump_feed = axis.map(|a| num.round(60.0 * plan.feed.pump_rate_mm3_per_s / a.mm3_per_unit));
     let dwell = |seconds: f64| -> (f64, String) {
         if seconds <= 0.0 {
             return (0.0, String::new());
@@ -193,21 +255,16 @@ fn build(
         };
         (value, format!("{} {}{}", d.dwell, d.dwell_word, text))
     };
-    let setpoint = plan.feed.setpoint.map(|q| num.round(q));
     let analog = d.analog.as_ref().filter(|_| d.kind == Kind::Analog);
-    let (setpoint_block, on_text) = match (analog, &setpoint) {
-        (Some(a), Some((_, q))) => match &a.command {
-            Some(command) => (
-                format!("{command} {}{q}", a.word),
-                d.on.clone().unwrap_or_default(),
-            ),
-            None => (
-                String::new(),
-                format!("{} {}{q}", d.on.as_deref().unwrap_or_default(), a.word),
-            ),
-        },
-        _ => (String::new(), d.on.clone().unwrap_or_default()),
-    };
+    // Each stroke's own feed, setpoint and pump words (spec/programs.md,
+    // Dispenser kinds: per-stroke amounts).
+    let words: Vec<StrokeWords> = plan
+        .feeds
+        .iter()
+        .map(|f| StrokeWords::new(f, &num, analog, axis, d.on.as_deref()))
+        .collect();
+    let first_words = words.first();
+    let setpoint_on = first_words.is_some_and(|w| w.setpoint.is_some());
 
     let mut moves = vec![PlannedMove {
         canon: Canon::Rapid {
@@ -220,15 +277,16 @@ fn build(
     // A pre- or post-flow: a dwell, or the pump axis alone.
     let flow = |moves: &mut Vec<PlannedMove>,
                 pump: &mut Option<PumpWords>,
+                w: &StrokeWords,
                 seconds: f64,
                 label: Label|
      -> String {
         if seconds <= 0.0 {
             return String::new();
         }
-        match (pump.as_mut(), &pump_feed) {
+        match (pump.as_mut(), &w.pump_feed) {
             (Some(p), Some((f, f_text))) => {
-                let (word, travel) = p.advance(plan.feed.pump_rate_mm3_per_s * seconds);
+                let (word, travel) = p.advance(w.feed.pump_rate_mm3_per_s * seconds);
                 push(
                     moves,
                     Canon::Pump {
@@ -249,6 +307,10 @@ fn build(
     };
     let mut strokes = Vec::with_capacity(plan.strokes.len());
     for (s, stroke) in plan.strokes.iter().enumerate() {
+        let Some(w) = words.get(s).or(first_words) else {
+            return Err(EmitError::NoFeed { stroke: s });
+        };
+        let feed = &w.f;
         let start = num.point(stroke.start);
         push(
             &mut moves,
@@ -266,7 +328,7 @@ fn build(
             },
             Label::Descent { stroke: s },
         );
-        if let Some((q, _)) = setpoint {
+        if let Some((q, _)) = w.setpoint {
             push(
                 &mut moves,
                 Canon::Setpoint { value: q },
@@ -286,6 +348,7 @@ fn build(
         let pre_flow = flow(
             &mut moves,
             &mut pump,
+            w,
             d.pre_flow_s,
             Label::PreFlow { stroke: s },
         );
@@ -303,8 +366,7 @@ fn build(
             let (x, y) = (num.text(to[0] + nudge), num.text(to[1]));
             let pump_word = match pump.as_mut() {
                 Some(p) => {
-                    let (word, travel) =
-                        p.advance(plan.feed.lambda_mm3_per_mm * e.element.length(at));
+                    let (word, travel) = p.advance(w.feed.lambda_mm3_per_mm * e.element.length(at));
                     push(
                         &mut moves,
                         Canon::Pump {
@@ -375,6 +437,7 @@ fn build(
         let post_flow = flow(
             &mut moves,
             &mut pump,
+            w,
             d.post_flow_s,
             Label::PostFlow { stroke: s },
         );
@@ -416,7 +479,9 @@ fn build(
                 x: num.text(at[0]),
                 y: num.text(at[1]),
             },
-            setpoint: setpoint_block.clone(),
+            setpoint: w.setpoint_block.clone(),
+            on: w.on_text.clone(),
+            feed: feed.1.clone(),
             pre_flow,
             post_flow,
             moves: move_ctx,
@@ -424,11 +489,8 @@ fn build(
     }
 
     // An analog output keeps its value after the program: set it back to 0.
-    let setpoint_off = match (
-        analog.and_then(|a| a.command.as_ref().map(|c| (c, a))),
-        &setpoint,
-    ) {
-        (Some((command, a)), Some(_)) if !plan.strokes.is_empty() => {
+    let setpoint_off = match analog.and_then(|a| a.command.as_ref().map(|c| (c, a))) {
+        Some((command, a)) if setpoint_on && !plan.strokes.is_empty() => {
             push(
                 &mut moves,
                 Canon::Setpoint { value: 0.0 },
@@ -446,9 +508,9 @@ fn build(
         product_name: inert_text(&plan.product_name),
         description: inert_text(&profile.description),
         notes: plan.notes.iter().map(|n| inert_text(n)).collect(),
-        lambda: format!("{:.4}", plan.feed.lambda_mm3_per_mm),
-        pump_rate: format!("{:.3}", plan.feed.pump_rate_mm3_per_s),
-        feed: feed.1,
+        lambda: per_stroke_text(&words, |w| format!("{:.4}", w.feed.lambda_mm3_per_mm)),
+        pump_rate: per_stroke_text(&words, |w| format!("{:.3}", w.feed.pump_rate_mm3_per_s)),
+        feed: per_stroke_text(&words, |w| w.f.1.clone()),
         rapid_feed: num.text(profile.motion.rapid_feed_mm_per_min),
         approach_feed: approach.1.clone(),
         blend: num.text(profile.motion.junction_deviation_mm),
@@ -461,7 +523,7 @@ fn build(
         },
         work_offset: profile.program.work_offset.clone(),
         setpoint_off,
-        on: on_text,
+        on: first_words.map_or_else(|| d.on.clone().unwrap_or_default(), |w| w.on_text.clone()),
         off: d.off.clone().unwrap_or_default(),
         program_number: profile
             .program

@@ -85,7 +85,12 @@ pub fn machine_cost(
     if measured.rate_excess > super::feed::WINDOW_SLACK {
         cost.add(
             "rate window",
-            || plan.feed.problem(profile).unwrap_or_default(),
+            || {
+                plan.feeds
+                    .iter()
+                    .find_map(|f| f.problem(profile))
+                    .unwrap_or_default()
+            },
             measured.rate_excess,
         );
     }

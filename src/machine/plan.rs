@@ -18,7 +18,10 @@ pub struct ProgramPlan {
     pub notes: Vec<String>,
     /// Strokes in machine XY.
     pub strokes: Vec<RunStroke>,
-    pub feed: Feed,
+    /// One feed per stroke (`spec/programs.md`, Dispenser kinds: each
+    /// stroke's feed lays its own amount); all equal for a path without
+    /// per-stroke amounts.
+    pub feeds: Vec<Feed>,
 }
 
 /// Which part of the program a canonical move belongs to.
@@ -55,6 +58,24 @@ pub enum Label {
     Retract {
         stroke: usize,
     },
+}
+
+impl Label {
+    /// The stroke this move serves; `None` for the first lift.
+    pub fn stroke(&self) -> Option<usize> {
+        match *self {
+            Label::Lift => None,
+            Label::Approach { stroke }
+            | Label::Descent { stroke }
+            | Label::On { stroke }
+            | Label::PreFlow { stroke }
+            | Label::Dispense { stroke, .. }
+            | Label::PostFlow { stroke }
+            | Label::Off { stroke }
+            | Label::SnapOff { stroke }
+            | Label::Retract { stroke } => Some(stroke),
+        }
+    }
 }
 
 impl std::fmt::Display for Label {

@@ -94,6 +94,18 @@ pub struct Amounts {
     pub run_total_mm3: f64,
 }
 
+/// One stroke's feed and amount, when the strokes lay amounts of their own
+/// (spec/programs.md, Dispenser kinds: per-stroke amounts).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StrokeFeed {
+    pub stroke: usize,
+    pub feed: Feed,
+    /// Its share of the requested amount.
+    pub target_mm3: f64,
+    /// Its bead plus its own dwell dots, as run.
+    pub laid_mm3: f64,
+}
+
 /// Everything an export found out.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ExportReport {
@@ -104,7 +116,12 @@ pub struct ExportReport {
     pub dialect: String,
     pub kind: super::profile::Kind,
     pub template: String,
+    /// The feed; the first stroke's when the strokes have their own.
     pub feed: Feed,
+    /// Each stroke's feed and amount when the strokes lay amounts of their
+    /// own; empty (and left out of the JSON) when one feed lays the path.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub strokes: Vec<StrokeFeed>,
     pub amounts: Amounts,
     /// From above the first stroke to the lift after the last.
     pub cycle: CycleTime,
@@ -144,27 +161,56 @@ impl std::fmt::Display for ExportReport {
             "machine: {} ({}), dialect {}",
             self.machine, self.description, self.dialect
         )?;
-        writeln!(
-            f,
-            "feed: F{} mm/min (v = {:.3} mm/s, limited by {})",
-            feed.feed_mm_per_min,
-            feed.speed_mm_per_s,
-            match feed.limited_by {
-                FeedLimit::Machine => "the machine's max_feed",
-                FeedLimit::Dispenser => "the dispenser's rate_max",
-                FeedLimit::Rate => "the valve's calibrated rate",
-                FeedLimit::Given => "--feed",
-            }
-        )?;
-        writeln!(
-            f,
-            "bead: λ = {:.4} mm³/mm at the feed; {:?} dispenser at {:.3} mm³/s{}",
-            feed.lambda_mm3_per_mm,
-            self.kind,
-            feed.pump_rate_mm3_per_s,
+        let limit = |feed: &Feed| match feed.limited_by {
+            FeedLimit::Machine => "the machine's max_feed",
+            FeedLimit::Dispenser => "the dispenser's rate_max",
+            FeedLimit::Rate => "the valve's calibrated rate",
+            FeedLimit::Given => "--feed",
+        };
+        let setpoint = |feed: &Feed| {
             feed.setpoint
                 .map_or(String::new(), |q| format!(" (setpoint {q})"))
-        )?;
+        };
+        if self.strokes.is_empty() {
+            writeln!(
+                f,
+                "feed: F{} mm/min (v = {:.3} mm/s, limited by {})",
+                feed.feed_mm_per_min,
+                feed.speed_mm_per_s,
+                limit(feed)
+            )?;
+            writeln!(
+                f,
+                "bead: λ = {:.4} mm³/mm at the feed; {:?} dispenser at {:.3} mm³/s{}",
+                feed.lambda_mm3_per_mm,
+                self.kind,
+                feed.pump_rate_mm3_per_s,
+                setpoint(feed)
+            )?;
+        } else {
+            writeln!(
+                f,
+                "feed: one per stroke, each laying its stroke's own amount; {:?} dispenser",
+                self.kind
+            )?;
+            for s in &self.strokes {
+                let feed = &s.feed;
+                writeln!(
+                    f,
+                    "    strokes[{}]: F{} mm/min (v = {:.3} mm/s, limited by {}), λ = {:.4} mm³/mm, \
+                     pump at {:.3} mm³/s{}; lays {:.3} mm³ of its {:.3} mm³",
+                    s.stroke,
+                    feed.feed_mm_per_min,
+                    feed.speed_mm_per_s,
+                    limit(feed),
+                    feed.lambda_mm3_per_mm,
+                    feed.pump_rate_mm3_per_s,
+                    setpoint(feed),
+                    s.laid_mm3,
+                    s.target_mm3
+                )?;
+            }
+        }
         writeln!(
             f,
             "amount: bead {:.3} mm³ over {:.3} mm + dwells {:.3} mm³ = {:.3} mm³ (requested {:.3} mm³ over a path of {:.3} mm)",

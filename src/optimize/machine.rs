@@ -22,7 +22,11 @@ pub struct MachineScore {
     pub cost: MachineCost,
     /// The as-run path the model scored, product coordinates.
     pub as_run: Path,
+    /// The first stroke's feed (the path's when its strokes share one).
     pub feed: Feed,
+    /// One per stroke: a path whose strokes lay their own amounts (the
+    /// groups of `super::groups`) runs each at its own feed.
+    pub feeds: Vec<Feed>,
     pub cycle: CycleTime,
     pub rounded_corners: usize,
 }
@@ -94,6 +98,7 @@ impl<'a> MachineAware<'a> {
         let cost = machine_cost(&plan, &measured, self.profile(), self.max_cycle_time_s);
         let mut evaluation = model.evaluate(&plan.as_run.path, ws).ok()?;
         let model_objective = evaluation.objective;
+        let feed = plan.feed();
         evaluation.objective = model_objective + self.w_machine * cost.total;
         Some((
             evaluation,
@@ -101,7 +106,8 @@ impl<'a> MachineAware<'a> {
                 model_objective,
                 cost,
                 as_run: plan.as_run.path,
-                feed: plan.feed,
+                feed,
+                feeds: plan.feeds,
                 cycle: measured.cycle,
                 rounded_corners: plan.rounded.len(),
             },
