@@ -120,7 +120,7 @@ fn a_bead_too_thin_for_the_valve_costs_how_far_the_feed_passes_max_feed() {
     let cost = machine_cost(&plan, &planner.measure(&plan, 20.0), &p, None);
     let rate = terms(&cost, "rate window");
     assert_eq!(rate.len(), 1, "{cost:?}");
-    let expected = plan.feed.feed_mm_per_min / 15000.0 - 1.0;
+    let expected = plan.feed().feed_mm_per_min / 15000.0 - 1.0;
     assert!(expected > 0.5, "{expected}");
     assert!(near(rate[0], expected), "{cost:?}");
 }

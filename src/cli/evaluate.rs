@@ -73,6 +73,9 @@ pub fn run(args: Args) -> Result<Outcome> {
                 "cycle_time_s": m.cycle.total_s,
                 "rounded_corners": m.rounded_corners,
             });
+            if let Some(feeds) = m.stroke_feeds_mm_per_min() {
+                json["machine"]["stroke_feeds_mm_per_min"] = feeds.into();
+            }
         }
         json["model"] = options.routing.name().into();
         json["regions"] = regions_json(&regions);
@@ -214,9 +217,13 @@ pub fn evaluation_text(name: &str, eval: &Evaluation) -> String {
 /// The machine's lines under the metrics: `L_machine` and its violations.
 fn machine_text(m: &MachineScore, w_machine: f64) -> String {
     let mut out = format!(
-        "  as the machine lays it: F{} mm/min, cycle time {:.2} s, {} corner(s) rounded\n  \
+        "  as the machine lays it: {} mm/min, cycle time {:.2} s, {} corner(s) rounded\n  \
          model objective {:.6} + w_machine {w_machine} × L_machine {:.6}\n",
-        m.feed.feed_mm_per_min, m.cycle.total_s, m.rounded_corners, m.model_objective, m.cost.total
+        m.feed_text(),
+        m.cycle.total_s,
+        m.rounded_corners,
+        m.model_objective,
+        m.cost.total
     );
     for v in &m.cost.violations {
         out += &format!("    {}: {:.6}: {}\n", v.check, v.cost, v.at);

@@ -31,6 +31,29 @@ pub struct MachineScore {
     pub rounded_corners: usize,
 }
 
+impl MachineScore {
+    /// Each stroke's F (mm/min) when the strokes run at feeds of their own
+    /// (spec/programs.md, Dispenser kinds: per-stroke amounts); `None`
+    /// when one feed runs the whole path.
+    pub fn stroke_feeds_mm_per_min(&self) -> Option<Vec<f64>> {
+        let differ = self.feeds.windows(2).any(|w| w[0] != w[1]);
+        differ.then(|| self.feeds.iter().map(|f| f.feed_mm_per_min).collect())
+    }
+
+    /// The feed as the reports print it: `F1200`, or each stroke's,
+    /// `F1200 / F850`.
+    pub fn feed_text(&self) -> String {
+        match self.stroke_feeds_mm_per_min() {
+            Some(feeds) => feeds
+                .iter()
+                .map(|f| format!("F{f}"))
+                .collect::<Vec<_>>()
+                .join(" / "),
+            None => format!("F{}", self.feed.feed_mm_per_min),
+        }
+    }
+}
+
 /// A product on a machine, as the optimizer scores it.
 pub struct MachineAware<'a> {
     planner: Planner<'a>,

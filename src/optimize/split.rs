@@ -246,8 +246,10 @@ pub(super) fn optimize_area(
 }
 
 /// The joined path on the whole product's model; with a machine, as the
-/// machine lays it (its program lays one bead `λ` over all strokes, so a
-/// path's own amounts per stroke are not what it scores).
+/// machine lays it: a travel-joined path carries each group's own amount
+/// per stroke, and the machine runs each stroke at its own feed laying
+/// that amount (spec/programs.md, Dispenser kinds: per-stroke amounts), as
+/// each group was scored on its own.
 pub(super) fn evaluate_whole(
     product: &Product,
     whole: &Model,

@@ -41,7 +41,7 @@ const PREVIEW_LINES: usize = 8;
 impl MachineOutcome {
     pub fn json(&self) -> Value {
         let score = self.score.as_ref();
-        json!({
+        let mut v = json!({
             "profile": self.profile,
             "program": self.program.as_ref().map(|(f, _)| f.display().to_string()),
             "w_machine": self.w_machine,
@@ -60,7 +60,13 @@ impl MachineOutcome {
                 "qualified": why.is_empty(),
                 "stopped_by": if why.is_empty() { Value::Null } else { json!(why) },
             })).collect::<Vec<_>>(),
-        })
+        });
+        // Strokes with their own amounts run at their own feeds: each
+        // stroke's, beside the first's as feed_mm_per_min.
+        if let Some(feeds) = score.and_then(MachineScore::stroke_feeds_mm_per_min) {
+            v["stroke_feeds_mm_per_min"] = json!(feeds);
+        }
+        v
     }
 
     /// The as-run path's length and the ranges of its speed and `λ`.
@@ -100,8 +106,8 @@ impl MachineOutcome {
             lines.push((
                 "as the machine runs it".into(),
                 format!(
-                    "F{} mm/min, cycle time {:.2} s, {} corner(s) rounded, L_machine {:.6}{}",
-                    s.feed.feed_mm_per_min,
+                    "{} mm/min, cycle time {:.2} s, {} corner(s) rounded, L_machine {:.6}{}",
+                    s.feed_text(),
                     s.cycle.total_s,
                     s.rounded_corners,
                     s.cost.total,
