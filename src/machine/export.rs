@@ -1,5 +1,7 @@
 //! The export pipeline (`spec/programs.md`, Export, steps 1–8): fixture
-//! transform, constant feed, corners (optionally rounded), segments,
+//! transform, constant feed (one per stroke where the strokes carry
+//! amounts of their own: Dispenser kinds), corners (optionally rounded),
+//! segments,
 //! keep-out, envelope, stitch points, emission through the template, the
 //! self-check, cycle time and the report. The program text comes back only
 //! when every check passed; nothing here writes a file except

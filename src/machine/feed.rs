@@ -1,6 +1,7 @@
 //! The constant feed (`spec/programs.md` step 2 and Dispenser kinds): the
 //! bead `λ` fixes it; one feed and one pump rate (or setpoint) serve the
-//! whole path.
+//! whole path, or each stroke of a path whose strokes lay amounts of their
+//! own (the export chooses one per stroke, `export::stroke_shares`).
 
 use super::profile::{Kind, Profile};
 use serde::Serialize;
