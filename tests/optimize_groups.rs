@@ -275,3 +275,52 @@ fn the_command_line_writes_a_stroke_per_group_and_draws_the_travel_dashed() {
     let svg = std::fs::read_to_string(single.join("best.svg")).unwrap();
     assert!(!svg.contains("class=\"travel\""));
 }
+
+#[test]
+fn with_a_machine_the_joined_path_lays_each_groups_amount_at_its_own_feed() {
+    // spec/programs.md, Dispenser kinds: the joined path carries each
+    // group's amount per stroke, and the machine runs each stroke at the
+    // feed that lays it (32 and 64 mm³ here), not one bead over both.
+    let product = three_pads();
+    let groups = separate_groups(&product, Strokes::Auto).unwrap();
+    let file =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("machines/linuxcnc-gantry.toml");
+    let profile = timplan::machine::Profile::load(&file).unwrap();
+    let result = optimize_groups(
+        &product,
+        &groups,
+        ModelOptions::default(),
+        &config(),
+        Some(2),
+        &Progress::default(),
+        Some((&profile, Default::default())),
+    )
+    .unwrap();
+    let score = result.machine.as_ref().expect("scored on the machine");
+    assert_eq!(score.feeds.len(), 2);
+    assert_ne!(score.feeds[0], score.feeds[1]);
+    let run = &score.as_run;
+    assert_eq!(run.strokes.len(), 2);
+    let lambdas = run.lambda_mm3_per_mm.as_ref().unwrap();
+    for (stroke, lambda) in run.strokes.iter().zip(lambdas) {
+        let bead: f64 = stroke
+            .windows(2)
+            .zip(lambda)
+            .map(|(w, l)| l * timplan::geom::dist(w[0], w[1]))
+            .sum();
+        // This stroke's dwell dots stand at its ends.
+        let ends = [stroke[0], stroke[stroke.len() - 1]];
+        let dots: f64 = run
+            .dots
+            .iter()
+            .filter(|d| ends.iter().any(|e| timplan::geom::dist(*e, d.at) < 1e-6))
+            .map(|d| d.volume_mm3)
+            .sum();
+        let group = if stroke[0][0] < 14.0 { 32.0 } else { 64.0 };
+        let laid = bead + dots;
+        assert!(
+            (laid - group).abs() <= 1e-6 * group,
+            "a stroke lays {laid} mm³, its group's amount is {group} mm³"
+        );
+    }
+}
