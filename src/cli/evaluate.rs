@@ -113,7 +113,7 @@ fn evaluate_path(
 /// spec: `terms.machine` is `L_machine`; the objective adds `w_machine`
 /// times it to the model's `L` of the as-run path.
 fn machine_json(m: &MachineScore, profile: Option<&Profile>, w_machine: f64) -> serde_json::Value {
-    serde_json::json!({
+    let mut json = serde_json::json!({
         "profile": profile.map(|p| p.name.clone()),
         "w_machine": w_machine,
         "model_objective": m.model_objective,
@@ -122,7 +122,11 @@ fn machine_json(m: &MachineScore, profile: Option<&Profile>, w_machine: f64) -> 
         "feed_mm_per_min": m.feed.feed_mm_per_min,
         "cycle_time_s": m.cycle.total_s,
         "rounded_corners": m.rounded_corners,
-    })
+    });
+    if let Some(feeds) = m.stroke_feeds_mm_per_min() {
+        json["stroke_feeds_mm_per_min"] = feeds.into();
+    }
+    json
 }
 
 /// `timplan evaluate PRODUCT -`: an evaluation service for scripts (an
@@ -322,9 +326,13 @@ pub fn evaluation_text(name: &str, eval: &Evaluation) -> String {
 /// The machine's lines under the metrics: `L_machine` and its violations.
 fn machine_text(m: &MachineScore, w_machine: f64) -> String {
     let mut out = format!(
-        "  as the machine lays it: F{} mm/min, cycle time {:.2} s, {} corner(s) rounded\n  \
+        "  as the machine lays it: {} mm/min, cycle time {:.2} s, {} corner(s) rounded\n  \
          model objective {:.6} + w_machine {w_machine} × L_machine {:.6}\n",
-        m.feed.feed_mm_per_min, m.cycle.total_s, m.rounded_corners, m.model_objective, m.cost.total
+        m.feed_text(),
+        m.cycle.total_s,
+        m.rounded_corners,
+        m.model_objective,
+        m.cost.total
     );
     for v in &m.cost.violations {
         out += &format!("    {}: {:.6}: {}\n", v.check, v.cost, v.at);

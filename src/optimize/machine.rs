@@ -22,9 +22,36 @@ pub struct MachineScore {
     pub cost: MachineCost,
     /// The as-run path the model scored, product coordinates.
     pub as_run: Path,
+    /// The first stroke's feed (the path's when its strokes share one).
     pub feed: Feed,
+    /// One per stroke: a path whose strokes lay their own amounts (the
+    /// groups of `super::groups`) runs each at its own feed.
+    pub feeds: Vec<Feed>,
     pub cycle: CycleTime,
     pub rounded_corners: usize,
+}
+
+impl MachineScore {
+    /// Each stroke's F (mm/min) when the strokes run at feeds of their own
+    /// (spec/programs.md, Dispenser kinds: per-stroke amounts); `None`
+    /// when one feed runs the whole path.
+    pub fn stroke_feeds_mm_per_min(&self) -> Option<Vec<f64>> {
+        let differ = self.feeds.windows(2).any(|w| w[0] != w[1]);
+        differ.then(|| self.feeds.iter().map(|f| f.feed_mm_per_min).collect())
+    }
+
+    /// The feed as the reports print it: `F1200`, or each stroke's,
+    /// `F1200 / F850`.
+    pub fn feed_text(&self) -> String {
+        match self.stroke_feeds_mm_per_min() {
+            Some(feeds) => feeds
+                .iter()
+                .map(|f| format!("F{f}"))
+                .collect::<Vec<_>>()
+                .join(" / "),
+            None => format!("F{}", self.feed.feed_mm_per_min),
+        }
+    }
 }
 
 /// A product on a machine, as the optimizer scores it.
@@ -94,6 +121,7 @@ impl<'a> MachineAware<'a> {
         let cost = machine_cost(&plan, &measured, self.profile(), self.max_cycle_time_s);
         let mut evaluation = model.evaluate(&plan.as_run.path, ws).ok()?;
         let model_objective = evaluation.objective;
+        let feed = plan.feed();
         evaluation.objective = model_objective + self.w_machine * cost.total;
         Some((
             evaluation,
@@ -101,7 +129,8 @@ impl<'a> MachineAware<'a> {
                 model_objective,
                 cost,
                 as_run: plan.as_run.path,
-                feed: plan.feed,
+                feed,
+                feeds: plan.feeds,
                 cycle: measured.cycle,
                 rounded_corners: plan.rounded.len(),
             },
