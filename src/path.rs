@@ -107,11 +107,17 @@ impl Path {
 
     /// Parses `path.json` text; `file` names it in errors.
     pub fn from_json_str(text: &str, file: &str) -> Result<Path, PathError> {
-        let value: Value = serde_json::from_str(text).map_err(|e| PathError::Json {
-            file: file.to_string(),
-            message: e.to_string(),
-            line: e.line(),
-            column: e.column(),
+        let value: Value = serde_json::from_str(text).map_err(|e| {
+            // serde's text ends with the position, which the error gives
+            // on its own: say it once.
+            let text = e.to_string();
+            let position = format!(" at line {} column {}", e.line(), e.column());
+            PathError::Json {
+                file: file.to_string(),
+                message: text.strip_suffix(&position).unwrap_or(&text).to_string(),
+                line: e.line(),
+                column: e.column(),
+            }
         })?;
         Path::from_json_value(value, file)
     }
@@ -382,7 +388,11 @@ mod tests {
     #[test]
     fn syntax_errors_name_line_and_column() {
         match Path::from_json_str("{\n \"strokes\": [,]}", "p.json") {
-            Err(PathError::Json { line: 2, .. }) => {}
+            Err(e @ PathError::Json { line: 2, .. }) => {
+                let text = e.to_string();
+                assert_eq!(text.matches("line 2").count(), 1, "{text}");
+                assert!(text.ends_with("(line 2, column 14)"), "{text}");
+            }
             other => panic!("{other:?}"),
         }
     }
