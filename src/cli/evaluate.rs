@@ -41,8 +41,9 @@ pub fn run(args: Args) -> Result<Outcome> {
     let model = Model::new(&product, options);
     inputs::print_warnings(&args.input.product, &model);
     let mut ws = model.workspace();
-    let (eval, machine) = evaluate_path(&product, &model, planned_on.as_ref(), &path, &mut ws)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.path.display()))?;
+    let (eval, machine) =
+        evaluate_path(&product, &model, planned_on.as_ref(), None, &path, &mut ws)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.path.display()))?;
     let regions = super::picture::region_cover(&RegionMasks::new(&product), &ws);
     if args.json {
         let mut json = evaluation_json(&eval);
@@ -83,31 +84,50 @@ fn evaluate_path(
     product: &Product,
     model: &Model,
     profile: Option<&Profile>,
+    planned: Option<&MachineAware>,
     path: &Path,
     ws: &mut Workspace,
 ) -> Result<(Evaluation, Option<MachineScore>), String> {
-    match profile {
-        None => model
+    let Some(profile) = profile else {
+        return model
             .evaluate(path, ws)
             .map(|e| (e, None))
-            .map_err(|e| e.to_string()),
-        Some(profile) => {
-            let aware = MachineAware::new(
-                product,
-                profile,
-                path.amount_mm3.unwrap_or(model.default_amount_mm3),
-                MachineLimits::default(),
-            );
-            let (eval, score) = aware.evaluate(model, path, ws).ok_or_else(|| {
-                format!(
-                    "{} cannot plan this path, or its as-run squeeze does not settle (timplan \
-                     check gives the machine's report)",
-                    profile.name
-                )
-            })?;
-            Ok((eval, Some(score)))
+            .map_err(|e| e.to_string());
+    };
+    // The planner built for the default amount serves every path that
+    // carries no amount of its own (built once per batch, not per line).
+    let own;
+    let aware = match (planned, path.amount_mm3) {
+        (Some(aware), None) => aware,
+        _ => {
+            own = machine_aware(product, profile, model, path.amount_mm3);
+            &own
         }
-    }
+    };
+    let (eval, score) = aware.evaluate(model, path, ws).ok_or_else(|| {
+        format!(
+            "{} cannot plan this path, or its as-run squeeze does not settle (timplan \
+             check gives the machine's report)",
+            profile.name
+        )
+    })?;
+    Ok((eval, Some(score)))
+}
+
+/// `product` on `profile` as `optimize --machine` scores it, laying
+/// `amount_mm3` (the model's default amount when `None`).
+fn machine_aware<'a>(
+    product: &'a Product,
+    profile: &'a Profile,
+    model: &Model,
+    amount_mm3: Option<f64>,
+) -> MachineAware<'a> {
+    MachineAware::new(
+        product,
+        profile,
+        amount_mm3.unwrap_or(model.default_amount_mm3),
+        MachineLimits::default(),
+    )
 }
 
 /// spec: `terms.machine` is `L_machine`; the objective adds `w_machine`
@@ -149,6 +169,9 @@ fn run_batch(args: &Args) -> Result<Outcome> {
     let model = Model::new(&product, options);
     inputs::print_warnings(&args.input.product, &model);
     let mut ws = model.workspace();
+    let planned = profile
+        .as_ref()
+        .map(|p| machine_aware(&product, p, &model, None));
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     let mut failed = 0usize;
@@ -169,8 +192,15 @@ fn run_batch(args: &Args) -> Result<Outcome> {
                          or a dot"
                     ));
                 }
-                evaluate_path(&product, &model, profile.as_ref(), &path, &mut ws)
-                    .map_err(|e| format!("{where_}: {e}"))
+                evaluate_path(
+                    &product,
+                    &model,
+                    profile.as_ref(),
+                    planned.as_ref(),
+                    &path,
+                    &mut ws,
+                )
+                .map_err(|e| format!("{where_}: {e}"))
             });
         let json = match evaluated {
             Ok((eval, machine)) => {

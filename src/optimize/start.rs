@@ -16,7 +16,7 @@
 
 use super::groups::travel_order;
 use super::search::SearchSpace;
-use crate::geom::Point;
+use crate::geom::{Point, dist};
 use crate::model::Model;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -136,10 +136,6 @@ fn kmeans(sites: &[Point], k: usize, seed: u64) -> Vec<Point> {
 
 fn dist2(a: Point, b: Point) -> f64 {
     (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
-}
-
-fn dist(a: Point, b: Point) -> f64 {
-    dist2(a, b).sqrt()
 }
 
 #[cfg(test)]
