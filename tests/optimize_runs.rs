@@ -5,8 +5,8 @@
 use timplan::model::{Evaluation, Metrics, Model, ModelOptions, Terms};
 use timplan::optimize::cmaes::Restarts;
 use timplan::optimize::runs::{
-    BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, SegmentRange, Strategy,
-    optimize, run_seed, select,
+    BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, SegmentRange, Start, Strategy,
+    coarse_model, optimize, run_seed, select,
 };
 use timplan::path::Path;
 use timplan::product::Product;
@@ -327,12 +327,19 @@ fn tour_starts_reach_both_arms_of_a_u_and_converge_more_often_than_the_centre() 
     let converged =
         |r: &timplan::optimize::runs::Runs| r.runs.iter().filter(|r| r.converged()).count();
     // The first candidate of a run is its start mean: the first point of
-    // its history. From a tour, every run's first stroke covers more than
-    // any from the centre.
+    // its history when the first phase is scored on the product's model.
+    // From a tour, every run's first stroke covers more than any from the
+    // centre.
+    let tour_on_the_product = Strategy::CoarseToFine {
+        coarse_share: 0.5,
+        refine_sigma: 0.03,
+        start: Start::Tour { sigma0: 0.05 },
+        coarse_cells: 1,
+    };
     let first = |r: &timplan::optimize::runs::Runs| -> Vec<f64> {
         r.runs.iter().map(|r| r.history[0]).collect()
     };
-    let (tf, cf) = (first(&tour), first(&centre));
+    let (tf, cf) = (first(&run(tour_on_the_product)), first(&centre));
     assert!(
         tf.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
             < cf.iter().fold(f64::INFINITY, |a, &b| a.min(b)),
@@ -350,4 +357,50 @@ fn tour_starts_reach_both_arms_of_a_u_and_converge_more_often_than_the_centre() 
         converged(&tour)
     );
     assert!(tour.median_best_objective() < centre.median_best_objective());
+}
+
+/// The default's first phase scores on cells twice as wide, and only the
+/// product's own model picks the run's best: the history holds no value
+/// until the first phase is over, then the product model's value of the
+/// second phase's start, and never rises after it; the kept path is the
+/// product model's best.
+#[test]
+fn a_coarse_first_phase_never_gives_the_run_its_best() {
+    let product = small_pad();
+    let model = Model::new(&product, ModelOptions::default());
+    let coarse = coarse_model(&model, Strategy::TOUR).expect("13 × 10 cells: coarse enough");
+    assert_eq!((coarse.grid.nx, coarse.grid.ny), (13, 10));
+    assert_eq!(coarse.grid.cell, 1.6);
+    assert!((coarse.cooling_area_mm2 - model.cooling_area_mm2).abs() < 1e-9);
+    // Not for the study's strategy, nor for a grid the halving would blur.
+    assert!(coarse_model(&model, Strategy::COARSE_TO_FINE).is_none());
+    assert!(coarse_model(&coarse.coarsened(2), Strategy::TOUR).is_none());
+
+    let problem = Problem::whole(&model, 20.0, 16.0);
+    // K = 6: 35 % of 60 is 21 evaluations on the coarse model.
+    let result = optimize(
+        &problem,
+        &config(2, 60, (6, 6), 3),
+        Some(2),
+        &Progress::default(),
+    )
+    .unwrap();
+    for r in &result.runs {
+        assert_eq!(r.history.len(), 60);
+        assert!(
+            r.history[..21].iter().all(|v| v.is_infinite()),
+            "{:?}",
+            r.history
+        );
+        assert!(
+            r.history[21..].iter().all(|v| v.is_finite()),
+            "{:?}",
+            r.history
+        );
+        assert!(r.history.windows(2).all(|w| w[1] <= w[0]));
+        let best = r.best.as_ref().unwrap();
+        assert_eq!(r.history[59].to_bits(), best.evaluation.objective.to_bits());
+        let again = model.evaluate(&best.path, &mut model.workspace()).unwrap();
+        assert_eq!(again, best.evaluation);
+    }
 }

@@ -145,6 +145,17 @@ impl Model {
         }
     }
 
+    /// The same product and process on cells `factor` times as wide
+    /// ([`Masks::coarsened`]): a cheaper model for the first phase of a run.
+    pub fn coarsened(&self, factor: usize) -> Model {
+        Model::from_masks(
+            self.masks.coarsened(factor),
+            self.process,
+            self.objective,
+            self.options,
+        )
+    }
+
     /// A fresh set of buffers for this model.
     pub fn workspace(&self) -> Workspace {
         Workspace {

@@ -25,7 +25,7 @@ use crate::path::Path;
 
 mod run;
 mod segments;
-pub use run::run_one;
+pub use run::{coarse_model, run_one};
 pub use segments::SegmentRange;
 
 /// What every run of a set shares.
@@ -55,12 +55,17 @@ pub enum Strategy {
     /// `⌈K/2⌉` segments cut into `K` ([`subdivide`](super::search::subdivide):
     /// still `K`-segment strokes, their points tied to a coarser polyline)
     /// from the window centre with σ0; the rest searches all `K + 1` points
-    /// from the best of those with `σ = refine_sigma`. The module docs of
-    /// `runs/run.rs` say why and give the figures.
+    /// from the best of those with `σ = refine_sigma`. With `coarse_cells`
+    /// above 1 the first phase scores its strokes on the product's model
+    /// with cells that many times as wide ([`Model::coarsened`]), and the
+    /// second phase begins by scoring its start on the product's own model
+    /// (one evaluation of its budget). The module docs of `runs/run.rs` say
+    /// why and give the figures.
     CoarseToFine {
         coarse_share: f64,
         refine_sigma: f64,
         start: Start,
+        coarse_cells: usize,
     },
 }
 
@@ -86,16 +91,18 @@ impl Strategy {
         coarse_share: 0.5,
         refine_sigma: 0.03,
         start: Start::Centre,
+        coarse_cells: 1,
     };
 
-    /// The default of `timplan optimize`: [`Strategy::COARSE_TO_FINE`]
-    /// whose coarse phase starts from a tour of the cooling surface
-    /// ([`Start::Tour`]) with σ0 = 0.05 (the module docs of `run` give
-    /// the figures).
+    /// The default of `timplan optimize`: a coarse phase of 35 % of the
+    /// budget from a tour of the cooling surface ([`Start::Tour`]) with
+    /// σ0 = 0.05, scored on cells twice as wide, then σ = 0.03 on the
+    /// product's model (the module docs of `run` give the figures).
     pub const TOUR: Strategy = Strategy::CoarseToFine {
-        coarse_share: 0.5,
+        coarse_share: 0.35,
         refine_sigma: 0.03,
         start: Start::Tour { sigma0: 0.05 },
+        coarse_cells: 2,
     };
 }
 
@@ -410,10 +417,12 @@ pub fn optimize(
             threads: threads.unwrap_or(0),
             message: e.to_string(),
         })?;
+    // Built once: every run's first phase shares it.
+    let coarse = run::coarse_model(problem.model, config.strategy);
     let runs = pool.install(|| {
         (0..config.runs)
             .into_par_iter()
-            .map(|i| run_one(problem, config, i, progress))
+            .map(|i| run_one(problem, config, i, progress, coarse.as_ref()))
             .collect::<Result<Vec<RunResult>, RunsError>>()
     })?;
     select(runs)

@@ -87,6 +87,39 @@ impl Masks {
         }
     }
 
+    /// The masks of a grid of cells `factor` times as wide, each the mean
+    /// of the `factor × factor` cells it covers (exact area fractions: the
+    /// cells nest). Cells past this grid's edge count as non-cooling, as
+    /// what lies past a grid's far edge does (spec §1).
+    pub fn coarsened(&self, factor: usize) -> Masks {
+        let f = factor.max(1);
+        let g = self.grid;
+        let grid = Grid {
+            nx: g.nx.div_ceil(f),
+            ny: g.ny.div_ceil(f),
+            cell: g.cell * f as f64,
+        };
+        let mean = |fine: &[f64]| -> Vec<f64> {
+            let mut out = vec![0.0; grid.len()];
+            for iy in 0..g.ny {
+                for ix in 0..g.nx {
+                    out[grid.index(ix / f, iy / f)] += fine[g.index(ix, iy)];
+                }
+            }
+            let n = (f * f) as f64;
+            out.into_iter().map(|a| snap(a / n)).collect()
+        };
+        let cool = mean(&self.cool);
+        let tab = mean(&self.tab);
+        let over = cool.iter().map(|c| 1.0 - c).collect();
+        Masks {
+            grid,
+            cool,
+            tab,
+            over,
+        }
+    }
+
     /// `A_cool = Σ M_cool · cell²` (spec §1), mm².
     pub fn cooling_area_mm2(&self) -> f64 {
         self.cool.iter().sum::<f64>() * self.grid.cell_area_mm2()
@@ -173,6 +206,44 @@ fn cell_span(lo: f64, hi: f64, cell: f64, n: usize) -> Option<(usize, usize)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Averaging nested cells is clipping at the coarser cell: the masks
+    /// of a product at cell 1 coarsened by 2 are those of the same product
+    /// at cell 2 (circles, holes, taboo), to rounding; by 3, which does not
+    /// divide the grid, every area is kept.
+    #[test]
+    fn coarsened_masks_are_the_masks_of_the_wider_cells() {
+        let text = |cell: f64| {
+            format!(
+                "name = \"t\"\n[domain]\nwidth = 40.0\nheight = 30.0\ncell = {cell:?}\n\
+                 [process]\ngap = 0.5\nbead_width = 2.0\n\
+                 [[cooling]]\nouter = [[5.3, 4.1], [35.2, 4.1], [35.2, 26.7], [5.3, 26.7]]\n\
+                 holes = [[[15.5, 12.2], [22.9, 12.2], [22.9, 18.4], [15.5, 18.4]]]\n\
+                 [[taboo]]\ncircle = {{ center = [38.0, 2.0], radius = 1.7 }}\n"
+            )
+        };
+        let at = |cell: f64| Masks::new(&Product::from_toml_str(&text(cell), "t.toml").unwrap());
+        let (fine, wide) = (at(1.0), at(2.0));
+        let coarse = fine.coarsened(2);
+        assert_eq!(coarse.grid, wide.grid);
+        for (a, b) in [
+            (&coarse.cool, &wide.cool),
+            (&coarse.tab, &wide.tab),
+            (&coarse.over, &wide.over),
+        ] {
+            for (c, (x, y)) in a.iter().zip(b.iter()).enumerate() {
+                assert!((x - y).abs() < 1e-12, "cell {c}: {x} against {y}");
+            }
+        }
+        assert!((coarse.cooling_area_mm2() - fine.cooling_area_mm2()).abs() < 1e-9);
+        // 40 cells by 3: the last column holds the grid's last one (the
+        // taboo circle reaches into it) and two past the grid's edge.
+        let odd = fine.coarsened(3);
+        assert_eq!((odd.grid.nx, odd.grid.ny), (14, 10));
+        let area = |m: &Masks, of: &[f64]| of.iter().sum::<f64>() * m.grid.cell_area_mm2();
+        assert!((area(&odd, &odd.tab) - area(&fine, &fine.tab)).abs() < 1e-9);
+        assert!((0..10).any(|iy| odd.tab[odd.grid.index(13, iy)] > 0.0));
+    }
 
     /// A product of the given domain and cooling tables (TOML), no taboo.
     fn product(domain: &str, cooling: &[&str]) -> Product {

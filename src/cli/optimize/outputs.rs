@@ -91,6 +91,7 @@ pub fn strategy_text(s: Strategy) -> String {
             coarse_share,
             refine_sigma,
             start,
+            coarse_cells,
         } => {
             let from = match start {
                 Start::Centre => String::new(),
@@ -98,8 +99,13 @@ pub fn strategy_text(s: Strategy) -> String {
                     format!(", from a tour of the cooling surface with σ0 = {sigma0}")
                 }
             };
+            let on = if coarse_cells > 1 {
+                format!(" on cells {coarse_cells}× as wide")
+            } else {
+                String::new()
+            };
             format!(
-                "coarse-to-fine ({:.0} % of the budget coarse{from}, then σ = {refine_sigma})",
+                "coarse-to-fine ({:.0} % of the budget coarse{on}{from}, then σ = {refine_sigma})",
                 100.0 * coarse_share
             )
         }

@@ -51,13 +51,32 @@
 //!   coarse-to-fine at two seeds of three (0.134, 0.126 against 0.097,
 //!   0.099; Optuna 0.141): the start is not better everywhere.
 //!
+//! Why the default's first phase is 35 % of the budget, scored on cells
+//! twice as wide ([`coarse_model`], since issue 15's speed figure): a
+//! coarse evaluation of sample B costs 323 µs against 1 500 µs, and the
+//! first phase only has to find the shape of the stroke. Release build,
+//! 16 × 1 000, seeds 0, 1, 2, medians of the runs' bests (the tour start
+//! scored on the product's model with half the budget coarse, against this):
+//! - A 0.049, 0.045, 0.047 against 0.042, 0.044, 0.042; B 0.044, 0.042,
+//!   0.044 against 0.041, 0.042, 0.042; C 0.066, 0.064, 0.065 against
+//!   0.062 at every seed; D 0.757, 0.761, 0.764 against 0.759, 0.751,
+//!   0.752; F 0.040 against 0.039, 0.039, 0.037; G 0.051, 0.052 against
+//!   0.045, 0.046; an unseen frame 0.456, 0.452, 0.441 against 0.431,
+//!   0.419, 0.410; an unseen T pad 0.140, 0.137, 0.141 against 0.135,
+//!   0.138, 0.139. Every run of every one converged, either way.
+//! - B's wall time 13.7 s against 8.4–10.1 s (the machine shared).
+//! - The 35 % matters more than the cells: on the product's model it gave
+//!   A and B medians within 0.002 of these; with half the budget on the
+//!   coarse cells the medians were as before and the best runs up to 10 %
+//!   worse; σ = 0.05 after the coarse phase was worse on both.
+//!
 //! `--strategy direct` is the paper's set-up; `--strategy coarse-to-fine`
 //! the default before the tour, and the study's.
 
 use super::{
     BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, Start, Strategy, run_seed,
 };
-use crate::model::{Evaluation, Workspace};
+use crate::model::{Evaluation, Model, Workspace};
 use crate::optimize::cmaes::{CmaesConfig, Minimized, minimize_batch};
 use crate::optimize::machine::MachineScore;
 use crate::optimize::search::{SearchSpace, subdivide};
@@ -164,12 +183,32 @@ impl Evaluator<'_> {
     }
 }
 
-/// Run `i` of `config` on `problem`.
+/// Cells of the coarse model along each side, at the least: a coarser grid
+/// than this would not resolve a product's shape.
+const COARSE_MIN_CELLS: usize = 8;
+
+/// The model the first phase of `strategy` scores on, when it is not the
+/// product's own: `model` on cells `coarse_cells` times as wide, if that
+/// grid still has [`COARSE_MIN_CELLS`] along each side.
+pub fn coarse_model(model: &Model, strategy: Strategy) -> Option<Model> {
+    let Strategy::CoarseToFine { coarse_cells, .. } = strategy else {
+        return None;
+    };
+    let g = model.grid;
+    (coarse_cells > 1
+        && g.nx.div_ceil(coarse_cells) >= COARSE_MIN_CELLS
+        && g.ny.div_ceil(coarse_cells) >= COARSE_MIN_CELLS)
+        .then(|| model.coarsened(coarse_cells))
+}
+
+/// Run `i` of `config` on `problem`; `coarse` is [`coarse_model`] of the
+/// problem's model and `config.strategy`, built once for all runs.
 pub fn run_one(
     problem: &Problem,
     config: &RunsConfig,
     i: usize,
     progress: &Progress,
+    coarse_model: Option<&Model>,
 ) -> Result<RunResult, RunsError> {
     let segments = config.segments.for_run(i);
     let space = problem.space(segments)?;
@@ -195,6 +234,7 @@ pub fn run_one(
             coarse_share,
             refine_sigma,
             start,
+            ..
         } if coarse_segments < segments
             && (1..budget).contains(&((coarse_share * budget as f64) as usize)) =>
         {
@@ -209,26 +249,69 @@ pub fn run_one(
                 }
             };
             let (mean0, sigma0) = tour.unwrap_or_else(|| (coarse.centre(), config.sigma0));
-            let first = evaluator.phase(
-                &cmaes(mean0, sigma0, seed),
-                coarse_budget,
-                config,
-                &space,
-                to_fine,
-            )?;
-            let from = to_fine(&first.best_x);
+            let first_cmaes = cmaes(mean0, sigma0, seed);
             // The second phase's stream: the same mixing, one level down.
-            let second = evaluator.phase(
-                &cmaes(from, refine_sigma, run_seed(seed, 1)),
-                budget - coarse_budget,
-                config,
-                &space,
-                |x| x.to_vec(),
-            )?;
-            let mut history = first.best_so_far;
-            let so_far = history.last().copied().unwrap_or(f64::INFINITY);
-            history.extend(second.best_so_far.iter().map(|v| v.min(so_far)));
-            (history, first.restarts + second.restarts)
+            let second_seed = run_seed(seed, 1);
+            let Some(coarse_model) = coarse_model else {
+                let first =
+                    evaluator.phase(&first_cmaes, coarse_budget, config, &space, to_fine)?;
+                let from = to_fine(&first.best_x);
+                let second = evaluator.phase(
+                    &cmaes(from, refine_sigma, second_seed),
+                    budget - coarse_budget,
+                    config,
+                    &space,
+                    |x| x.to_vec(),
+                )?;
+                let mut history = first.best_so_far;
+                let so_far = history.last().copied().unwrap_or(f64::INFINITY);
+                history.extend(second.best_so_far.iter().map(|v| v.min(so_far)));
+                return Ok(finish(
+                    evaluator,
+                    (i, seed, segments),
+                    history,
+                    first.restarts + second.restarts,
+                ));
+            };
+            // The first phase on the coarse model: its values rank its own
+            // candidates only, and none of them is a best path of the run.
+            let coarse_problem = Problem {
+                model: coarse_model,
+                ..problem.clone()
+            };
+            let mut on_coarse = Evaluator {
+                problem: &coarse_problem,
+                spare: Mutex::new(vec![coarse_model.workspace()]),
+                best: None,
+                not_settled: 0,
+                progress,
+            };
+            let first = on_coarse.phase(&first_cmaes, coarse_budget, config, &space, to_fine)?;
+            evaluator.not_settled += on_coarse.not_settled;
+            // The second phase starts by scoring its mean on the product's
+            // model, so that the run's best is never worse than the first
+            // phase's result as the product's model sees it.
+            let from = to_fine(&first.best_x);
+            let start_value = evaluator.score_all(&space, vec![from.clone()])[0];
+            progress.record(1, evaluator.best_value());
+            // The history is the best on the product's model so far: none
+            // during the first phase.
+            let mut history = vec![f64::INFINITY; first.best_so_far.len()];
+            history.push(start_value);
+            let mut restarts = first.restarts;
+            let rest = budget - coarse_budget - 1;
+            if rest > 0 {
+                let second = evaluator.phase(
+                    &cmaes(from, refine_sigma, second_seed),
+                    rest,
+                    config,
+                    &space,
+                    |x| x.to_vec(),
+                )?;
+                history.extend(second.best_so_far.iter().map(|v| v.min(start_value)));
+                restarts += second.restarts;
+            }
+            (history, restarts)
         }
         _ => {
             let only = evaluator.phase(
@@ -241,7 +324,17 @@ pub fn run_one(
             (only.best_so_far, only.restarts)
         }
     };
-    Ok(RunResult {
+    Ok(finish(evaluator, (i, seed, segments), history, restarts))
+}
+
+/// The result of run `i` (with its seed and `K`) from what it evaluated.
+fn finish(
+    evaluator: Evaluator,
+    (i, seed, segments): (usize, u64, usize),
+    history: Vec<f64>,
+    restarts: usize,
+) -> RunResult {
+    RunResult {
         run: i,
         seed,
         segments,
@@ -250,5 +343,5 @@ pub fn run_one(
         restarts,
         best: evaluator.best,
         history,
-    })
+    }
 }

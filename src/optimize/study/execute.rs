@@ -139,7 +139,8 @@ pub fn run_study(
             let wall = Instant::now();
             let cpu = thread_cpu_seconds();
             let problem = Problem::whole(&models[c], width, height);
-            let run = run_one(&problem, &runs_config, r, &unwatched).map_err(|source| {
+            // COARSE_TO_FINE scores every phase on the product's model.
+            let run = run_one(&problem, &runs_config, r, &unwatched, None).map_err(|source| {
                 StudyError::Run {
                     config: config_name(&header, c),
                     run: r,
