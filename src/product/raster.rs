@@ -78,6 +78,12 @@ impl Masks {
         let grid = Grid::of(product);
         let cool = coverage(grid, &product.cooling);
         let tab = coverage(grid, &product.taboo);
+        Masks::of(grid, cool, tab)
+    }
+
+    /// The masks of `grid` with these cooling and taboo fractions; the
+    /// non-cooling fraction is `1 − cool` (spec §1).
+    fn of(grid: Grid, cool: Vec<f64>, tab: Vec<f64>) -> Masks {
         let over = cool.iter().map(|c| 1.0 - c).collect();
         Masks {
             grid,
@@ -109,15 +115,7 @@ impl Masks {
             let n = (f * f) as f64;
             out.into_iter().map(|a| snap(a / n)).collect()
         };
-        let cool = mean(&self.cool);
-        let tab = mean(&self.tab);
-        let over = cool.iter().map(|c| 1.0 - c).collect();
-        Masks {
-            grid,
-            cool,
-            tab,
-            over,
-        }
+        Masks::of(grid, mean(&self.cool), mean(&self.tab))
     }
 
     /// `A_cool = Σ M_cool · cell²` (spec §1), mm².
