@@ -53,7 +53,7 @@
 //!
 //! Why the default's first phase is 35 % of the budget, scored on cells
 //! twice as wide ([`coarse_model`], since issue 15's speed figure): a
-//! coarse evaluation of sample B costs 323 µs against 1 500 µs, and the
+//! coarse evaluation of sample B costs 323 µs against 1 353 µs, and the
 //! first phase only has to find the shape of the stroke. Release build,
 //! 16 × 1 000, seeds 0, 1, 2, medians of the runs' bests (the tour start
 //! scored on the product's model with half the budget coarse, against this):
@@ -64,7 +64,8 @@
 //!   0.045, 0.046; an unseen frame 0.456, 0.452, 0.441 against 0.431,
 //!   0.419, 0.410; an unseen T pad 0.140, 0.137, 0.141 against 0.135,
 //!   0.138, 0.139. Every run of every one converged, either way.
-//! - B's wall time 13.7 s against 8.4–10.1 s (the machine shared).
+//! - B's wall time 13.7 s (12.4 s quiet) against 8.37 s quiet (8.4–10.1 s
+//!   with the machine shared); `optimize --machine linuxcnc-analog` 10.5 s.
 //! - The 35 % matters more than the cells: on the product's model it gave
 //!   A and B medians within 0.002 of these; with half the budget on the
 //!   coarse cells the medians were as before and the best runs up to 10 %
@@ -201,8 +202,8 @@ pub fn coarse_model(model: &Model, strategy: Strategy) -> Option<Model> {
         .then(|| model.coarsened(coarse_cells))
 }
 
-/// Run `i` of `config` on `problem`; `coarse` is [`coarse_model`] of the
-/// problem's model and `config.strategy`, built once for all runs.
+/// Run `i` of `config` on `problem`; `coarse_model` is [`coarse_model`] of
+/// the problem's model and `config.strategy`, built once for all runs.
 pub fn run_one(
     problem: &Problem,
     config: &RunsConfig,
@@ -273,8 +274,9 @@ pub fn run_one(
                     first.restarts + second.restarts,
                 ));
             };
-            // The first phase on the coarse model: its values rank its own
-            // candidates only, and none of them is a best path of the run.
+            // The first phase on the coarse model (planned on the machine too,
+            // with one): its values rank its own candidates only, and none of
+            // them is a best path of the run.
             let coarse_problem = Problem {
                 model: coarse_model,
                 ..problem.clone()
