@@ -140,6 +140,38 @@ fn the_selected_run_is_drawn_last_in_bold_and_named_first_in_the_legend() {
     );
 }
 
+/// A run whose first phase scored on coarser cells has no value until its
+/// second: its line starts at its first value, the axis fits the values
+/// alone, and the chart says why the line starts late.
+#[test]
+fn a_run_without_values_at_first_starts_its_line_at_its_first_value() {
+    let trace = [f64::INFINITY, f64::INFINITY, 0.5, 0.25];
+    let svg = convergence_chart_svg(&[run(0, &trace, true, true)]);
+    let elements = parse(&svg).unwrap();
+    let [x, y, w, h] = plot_box(&elements);
+    let line = elements.iter().find(|e| e.name == "polyline").unwrap();
+    let pts = points(line);
+    let eval_x = |e: f64| x + w * e / 4.0;
+    assert!((pts[0][0] - eval_x(3.0)).abs() < 0.01, "{pts:?}");
+    // Both values inside the plot: nothing was clipped to the top edge.
+    assert!(
+        pts.iter().all(|p| p[1] > y + 0.01 && p[1] <= y + h + 0.01),
+        "{pts:?}"
+    );
+    assert!(
+        elements
+            .iter()
+            .any(|e| e.text.contains("first phase scored on coarser cells"))
+    );
+    assert!(
+        !elements.iter().any(|e| e.text.contains("infinite")),
+        "{svg}"
+    );
+    // A run with no value at all says nothing of a first phase.
+    let svg = convergence_chart_svg(&[run(0, &[f64::INFINITY; 3], false, true)]);
+    assert!(!svg.contains("first phase"), "{svg}");
+}
+
 #[test]
 fn no_runs_or_no_finite_values_still_give_a_valid_chart() {
     for svg in [

@@ -55,7 +55,22 @@ fn best_so_far(trace: &[f64]) -> Vec<f64> {
 pub fn convergence_chart_svg(runs: &[RunHistory]) -> String {
     let traces: Vec<Vec<f64>> = runs.iter().map(|r| best_so_far(r.best_so_far)).collect();
     let evaluations = traces.iter().map(Vec::len).max().unwrap_or(0);
-    let all: Vec<f64> = traces.iter().flatten().copied().collect();
+    // A run's evaluations before its first finite value (a first phase
+    // scored on a coarser model, `optimize/runs/run.rs`) are not drawn: its
+    // line starts at that value.
+    let leads: Vec<usize> = traces
+        .iter()
+        .map(|t| match t.iter().take_while(|v| v.is_infinite()).count() {
+            // A run with no value at all is drawn at the top edge.
+            n if n == t.len() => 0,
+            n => n,
+        })
+        .collect();
+    let all: Vec<f64> = traces
+        .iter()
+        .zip(&leads)
+        .flat_map(|(t, &lead)| t[lead..].iter().copied())
+        .collect();
     let height = PLOT_TOP_PX + PLOT_H_PX + 64.0;
     let mut doc = page(WIDTH_PX, height).add(
         label(
@@ -130,7 +145,7 @@ pub fn convergence_chart_svg(runs: &[RunHistory]) -> String {
         label(yx, yy, y_title, 12.0, "middle")
             .set("transform", format!("rotate(-90 {} {})", px(yx), px(yy))),
     );
-    let note = match (y.clipped_above, y.infinite) {
+    let mut note = match (y.clipped_above, y.infinite) {
         (true, true) => format!(
             "values above {} and infinite ones are drawn at the top edge",
             sig(y.hi)
@@ -139,6 +154,14 @@ pub fn convergence_chart_svg(runs: &[RunHistory]) -> String {
         (false, true) => "infinite values are drawn at the top edge".to_string(),
         (false, false) => String::new(),
     };
+    if leads.iter().any(|&lead| lead > 0) {
+        let late = "a line starts at its run's first value: a first phase scored on coarser cells is not drawn";
+        note = if note.is_empty() {
+            late.to_string()
+        } else {
+            format!("{note}; {late}")
+        };
+    }
     if !note.is_empty() {
         axes = axes.add(
             label(
@@ -156,8 +179,8 @@ pub fn convergence_chart_svg(runs: &[RunHistory]) -> String {
         .set("fill", "none")
         .set("stroke-linejoin", "round");
     let mut selected_line = None;
-    for (k, (run, trace)) in runs.iter().zip(&traces).enumerate() {
-        let points = step_points(trace, &x_px, &y_px);
+    for (k, ((run, trace), &lead)) in runs.iter().zip(&traces).zip(&leads).enumerate() {
+        let points = step_points(trace, lead, &x_px, &y_px);
         if points.is_empty() {
             continue;
         }
@@ -184,9 +207,15 @@ pub fn convergence_chart_svg(runs: &[RunHistory]) -> String {
 
 /// The step function of a best-so-far trace as `points`: evaluation `k`
 /// (from 0) is at x = `k + 1`.
-fn step_points(trace: &[f64], x_px: &impl Fn(f64) -> f64, y_px: &impl Fn(f64) -> f64) -> String {
+/// The step line of `trace` from its entry `from` on.
+fn step_points(
+    trace: &[f64],
+    from: usize,
+    x_px: &impl Fn(f64) -> f64,
+    y_px: &impl Fn(f64) -> f64,
+) -> String {
     let mut pts: Vec<[f64; 2]> = Vec::new();
-    for (k, v) in trace.iter().enumerate() {
+    for (k, v) in trace.iter().enumerate().skip(from) {
         let x = (k + 1) as f64;
         match pts.last() {
             None => pts.push([x_px(x), y_px(*v)]),
