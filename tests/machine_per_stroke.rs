@@ -355,3 +355,51 @@ fn a_stroke_without_a_share_is_refused_by_name() {
     assert!(matches!(err, ExportError::NothingToDispense(_)));
     assert!(err.to_string().contains("strokes[0]"), "{err}");
 }
+
+/// A user's template that writes the top-level `feed` into a move, as a
+/// one-feed template may, makes `F1200 / 850` when the strokes run at feeds
+/// of their own: the program is not written, and the self-check says why
+/// and what to write instead. The same template with one feed works.
+#[test]
+fn a_template_writing_the_top_level_feed_into_moves_is_told_to_use_the_strokes() {
+    let shipped = profile("linuxcnc-gantry");
+    let text = std::fs::read_to_string(repo().join("machines/linuxcnc-gantry.toml")).unwrap();
+    let from = "\" F\" ~ stroke.feed";
+    assert!(shipped.template.text.contains(from));
+    let template = timplan::machine::profile::Template {
+        path: shipped.template.path.clone(),
+        text: shipped.template.text.replace(from, "\" F\" ~ feed"),
+    };
+    let user = timplan::machine::Profile::from_parts(&text, "my-gantry.toml", template).unwrap();
+    let opts = ExportOptions {
+        round_corners: true,
+        ..Default::default()
+    };
+    let out = export(
+        &sample_a(),
+        &own_amounts(1.0, 3.0),
+        SAMPLE_A_MM3,
+        &user,
+        &opts,
+    )
+    .unwrap();
+    assert!(out.program.is_none(), "{}", out.report);
+    let check = out
+        .report
+        .checks
+        .iter()
+        .find(|c| c.name == "self-check")
+        .unwrap();
+    assert!(!check.passed);
+    assert!(
+        check
+            .problems
+            .iter()
+            .any(|p| p.contains("write a move's F with `stroke.feed`")),
+        "{:?}",
+        check.problems
+    );
+    // One feed for the whole path: the top-level `feed` is that feed.
+    let one = export(&sample_a(), &two_strokes(), SAMPLE_A_MM3, &user, &opts).unwrap();
+    assert!(one.program.is_some(), "{}", one.report);
+}

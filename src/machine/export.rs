@@ -739,10 +739,18 @@ pub fn export(
     // Step 5.
     checks.push(checks::stitches(&measured.stitches, planner.stitches.len()));
 
-    // Step 7.
+    // Step 7. Where the strokes run at feeds of their own, a template that
+    // writes the top-level `feed` into a move makes "F1200 / 850": say so.
     let n = emitted.moves.len();
+    let own_feeds = feeds.windows(2).any(|w| w[0] != w[1]);
     checks.push(checks::self_check(
-        self_check(&emitted.text, &emitted.moves, profile),
+        self_check(&emitted.text, &emitted.moves, profile).map_err(|why| {
+            if own_feeds {
+                format!("{why} (the strokes run at feeds of their own, so the template's `feed` is each stroke's in turn, \"a / b\", for comments only; write a move's F with `stroke.feed`)")
+            } else {
+                why
+            }
+        }),
         n,
     ));
 
