@@ -402,4 +402,35 @@ fn a_template_writing_the_top_level_feed_into_moves_is_told_to_use_the_strokes()
     // One feed for the whole path: the top-level `feed` is that feed.
     let one = export(&sample_a(), &two_strokes(), SAMPLE_A_MM3, &user, &opts).unwrap();
     assert!(one.program.is_some(), "{}", one.report);
+    // A template that runs every stroke at the first one's F reads back,
+    // but not as intended: the same hint.
+    let first_only = timplan::machine::profile::Template {
+        path: shipped.template.path.clone(),
+        text: shipped
+            .template
+            .text
+            .replace(from, "\" F\" ~ strokes[0].feed"),
+    };
+    let user = timplan::machine::Profile::from_parts(&text, "my-gantry.toml", first_only).unwrap();
+    let out = export(
+        &sample_a(),
+        &own_amounts(1.0, 3.0),
+        SAMPLE_A_MM3,
+        &user,
+        &opts,
+    )
+    .unwrap();
+    assert!(out.program.is_none(), "{}", out.report);
+    let check = out
+        .report
+        .checks
+        .iter()
+        .find(|c| c.name == "self-check")
+        .unwrap();
+    assert_eq!(check.summary, "the program does not read back as intended");
+    assert!(
+        check.problems[0].ends_with("write a move's F with `stroke.feed`)"),
+        "{:?}",
+        check.problems
+    );
 }

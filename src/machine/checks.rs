@@ -354,9 +354,14 @@ pub fn stitches(problems: &[String], count: usize) -> Check {
     )
 }
 
-/// Step 7: the program read back against the `moves` intended moves.
-pub fn self_check(result: Result<Option<Mismatch>, String>, moves: usize) -> Check {
-    match result {
+/// Step 7: the program read back against the `moves` intended moves;
+/// `hint`, what may have gone wrong, follows a failure in brackets.
+pub fn self_check(
+    result: Result<Option<Mismatch>, String>,
+    moves: usize,
+    hint: Option<&str>,
+) -> Check {
+    let mut check = match result {
         Ok(None) => Check::from_violations::<String>(
             "self-check",
             &[],
@@ -375,7 +380,11 @@ pub fn self_check(result: Result<Option<Mismatch>, String>, moves: usize) -> Che
             String::new(),
             "the importer cannot read the program".into(),
         ),
+    };
+    if let (Some(hint), Some(first)) = (hint, check.problems.first_mut()) {
+        *first = format!("{first} ({hint})");
     }
+    check
 }
 
 /// `--max-cycle-time`: the cycle time within the limit.

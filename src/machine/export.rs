@@ -743,15 +743,14 @@ pub fn export(
     // writes the top-level `feed` into a move makes "F1200 / 850": say so.
     let n = emitted.moves.len();
     let own_feeds = feeds.windows(2).any(|w| w[0] != w[1]);
+    let hint = own_feeds.then_some(
+        "the strokes run at feeds of their own, so the template's `feed` is each stroke's \
+         in turn, \"a / b\", for comments only; write a move's F with `stroke.feed`",
+    );
     checks.push(checks::self_check(
-        self_check(&emitted.text, &emitted.moves, profile).map_err(|why| {
-            if own_feeds {
-                format!("{why} (the strokes run at feeds of their own, so the template's `feed` is each stroke's in turn, \"a / b\", for comments only; write a move's F with `stroke.feed`)")
-            } else {
-                why
-            }
-        }),
+        self_check(&emitted.text, &emitted.moves, profile),
         n,
+        hint,
     ));
 
     // Step 8, and the cycle time as a limit when one is given.
