@@ -366,30 +366,38 @@ fn a_template_writing_the_top_level_feed_into_moves_is_told_to_use_the_strokes()
     let text = std::fs::read_to_string(repo().join("machines/linuxcnc-gantry.toml")).unwrap();
     let from = "\" F\" ~ stroke.feed";
     assert!(shipped.template.text.contains(from));
-    let template = timplan::machine::profile::Template {
-        path: shipped.template.path.clone(),
-        text: shipped.template.text.replace(from, "\" F\" ~ feed"),
+    // linuxcnc-gantry with its moves' F written as `to`.
+    let user = |to: &str| {
+        let template = timplan::machine::profile::Template {
+            path: shipped.template.path.clone(),
+            text: shipped.template.text.replace(from, to),
+        };
+        timplan::machine::Profile::from_parts(&text, "my-gantry.toml", template).unwrap()
     };
-    let user = timplan::machine::Profile::from_parts(&text, "my-gantry.toml", template).unwrap();
     let opts = ExportOptions {
         round_corners: true,
         ..Default::default()
     };
-    let out = export(
-        &sample_a(),
-        &own_amounts(1.0, 3.0),
-        SAMPLE_A_MM3,
-        &user,
-        &opts,
-    )
-    .unwrap();
-    assert!(out.program.is_none(), "{}", out.report);
-    let check = out
-        .report
-        .checks
-        .iter()
-        .find(|c| c.name == "self-check")
-        .unwrap();
+    // The per-stroke path exported with `to`: no program, and its
+    // self-check.
+    let refused = |to: &str| {
+        let out = export(
+            &sample_a(),
+            &own_amounts(1.0, 3.0),
+            SAMPLE_A_MM3,
+            &user(to),
+            &opts,
+        );
+        let out = out.unwrap();
+        assert!(out.program.is_none(), "{}", out.report);
+        let check = out
+            .report
+            .checks
+            .into_iter()
+            .find(|c| c.name == "self-check");
+        check.unwrap()
+    };
+    let check = refused("\" F\" ~ feed");
     assert!(!check.passed);
     assert!(
         check
@@ -400,33 +408,18 @@ fn a_template_writing_the_top_level_feed_into_moves_is_told_to_use_the_strokes()
         check.problems
     );
     // One feed for the whole path: the top-level `feed` is that feed.
-    let one = export(&sample_a(), &two_strokes(), SAMPLE_A_MM3, &user, &opts).unwrap();
+    let one = export(
+        &sample_a(),
+        &two_strokes(),
+        SAMPLE_A_MM3,
+        &user("\" F\" ~ feed"),
+        &opts,
+    );
+    let one = one.unwrap();
     assert!(one.program.is_some(), "{}", one.report);
     // A template that runs every stroke at the first one's F reads back,
     // but not as intended: the same hint.
-    let first_only = timplan::machine::profile::Template {
-        path: shipped.template.path.clone(),
-        text: shipped
-            .template
-            .text
-            .replace(from, "\" F\" ~ strokes[0].feed"),
-    };
-    let user = timplan::machine::Profile::from_parts(&text, "my-gantry.toml", first_only).unwrap();
-    let out = export(
-        &sample_a(),
-        &own_amounts(1.0, 3.0),
-        SAMPLE_A_MM3,
-        &user,
-        &opts,
-    )
-    .unwrap();
-    assert!(out.program.is_none(), "{}", out.report);
-    let check = out
-        .report
-        .checks
-        .iter()
-        .find(|c| c.name == "self-check")
-        .unwrap();
+    let check = refused("\" F\" ~ strokes[0].feed");
     assert_eq!(check.summary, "the program does not read back as intended");
     assert!(
         check.problems[0].ends_with("write a move's F with `stroke.feed`)"),

@@ -202,7 +202,7 @@ pub fn rate(feeds: &[Feed], profile: &Profile) -> Check {
             feed.feed_mm_per_min,
         )
     };
-    let one = feeds.windows(2).all(|w| w[0] == w[1]);
+    let one = !super::feed::per_stroke(feeds);
     let (problems, summary): (Vec<String>, String) = match feeds.first() {
         Some(feed) if one => (feed.problem(profile).into_iter().collect(), words(feed)),
         _ => (

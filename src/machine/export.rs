@@ -742,8 +742,7 @@ pub fn export(
     // Step 7. Where the strokes run at feeds of their own, a template that
     // writes the top-level `feed` into a move makes "F1200 / 850": say so.
     let n = emitted.moves.len();
-    let own_feeds = feeds.windows(2).any(|w| w[0] != w[1]);
-    let hint = own_feeds.then_some(
+    let hint = super::feed::per_stroke(&feeds).then_some(
         "the strokes run at feeds of their own, so the template's `feed` is each stroke's \
          in turn, \"a / b\", for comments only; write a move's F with `stroke.feed`",
     );

@@ -38,6 +38,12 @@ pub struct Feed {
     pub limited_by: FeedLimit,
 }
 
+/// True when the strokes run at feeds of their own (spec/programs.md,
+/// Dispenser kinds: per-stroke amounts), false when one feed runs them all.
+pub fn per_stroke(feeds: &[Feed]) -> bool {
+    feeds.windows(2).any(|w| w[0] != w[1])
+}
+
 impl Feed {
     /// The rate window is met: `rate_min ≤ rate ≤ rate_max`, a valve's feed
     /// inside `min_feed..max_feed`, an analog setpoint inside its

@@ -36,8 +36,8 @@ impl MachineScore {
     /// (spec/programs.md, Dispenser kinds: per-stroke amounts); `None`
     /// when one feed runs the whole path.
     pub fn stroke_feeds_mm_per_min(&self) -> Option<Vec<f64>> {
-        let differ = self.feeds.windows(2).any(|w| w[0] != w[1]);
-        differ.then(|| self.feeds.iter().map(|f| f.feed_mm_per_min).collect())
+        crate::machine::feed::per_stroke(&self.feeds)
+            .then(|| self.feeds.iter().map(|f| f.feed_mm_per_min).collect())
     }
 
     /// The feed as the reports print it: `F1200`, or each stroke's,

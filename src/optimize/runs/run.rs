@@ -97,7 +97,17 @@ struct Evaluator<'a> {
     progress: &'a Progress,
 }
 
-impl Evaluator<'_> {
+impl<'a> Evaluator<'a> {
+    fn new(problem: &'a Problem<'a>, progress: &'a Progress) -> Self {
+        Evaluator {
+            problem,
+            spare: Mutex::new(vec![problem.model.workspace()]),
+            best: None,
+            not_settled: 0,
+            progress,
+        }
+    }
+
     /// Scores `K`-segment strokes given as their free coordinates in
     /// `space`; a squeeze that does not settle scores `+inf` and is counted.
     ///
@@ -214,13 +224,7 @@ pub fn run_one(
     let segments = config.segments.for_run(i);
     let space = problem.space(segments)?;
     let seed = run_seed(config.seed, i);
-    let mut evaluator = Evaluator {
-        problem,
-        spare: Mutex::new(vec![problem.model.workspace()]),
-        best: None,
-        not_settled: 0,
-        progress,
-    };
+    let mut evaluator = Evaluator::new(problem, progress);
     let cmaes = |mean0: Vec<f64>, sigma0: f64, seed: u64| CmaesConfig {
         mean0,
         sigma0,
@@ -251,66 +255,47 @@ pub fn run_one(
             };
             let (mean0, sigma0) = tour.unwrap_or_else(|| (coarse.centre(), config.sigma0));
             let first_cmaes = cmaes(mean0, sigma0, seed);
-            // The second phase's stream: the same mixing, one level down.
-            let second_seed = run_seed(seed, 1);
-            let Some(coarse_model) = coarse_model else {
-                let first =
-                    evaluator.phase(&first_cmaes, coarse_budget, config, &space, to_fine)?;
-                let from = to_fine(&first.best_x);
-                let second = evaluator.phase(
-                    &cmaes(from, refine_sigma, second_seed),
-                    budget - coarse_budget,
-                    config,
-                    &space,
-                    |x| x.to_vec(),
-                )?;
-                let mut history = first.best_so_far;
-                let so_far = history.last().copied().unwrap_or(f64::INFINITY);
-                history.extend(second.best_so_far.iter().map(|v| v.min(so_far)));
-                return Ok(finish(
-                    evaluator,
-                    (i, seed, segments),
-                    history,
-                    first.restarts + second.restarts,
-                ));
+            let first = match coarse_model {
+                None => evaluator.phase(&first_cmaes, coarse_budget, config, &space, to_fine)?,
+                // On the coarse model (planned on the machine too, with
+                // one): its values rank its own candidates only, and none of
+                // them is a best path of the run.
+                Some(model) => {
+                    let coarse_problem = Problem {
+                        model,
+                        ..problem.clone()
+                    };
+                    let mut on_coarse = Evaluator::new(&coarse_problem, progress);
+                    let first =
+                        on_coarse.phase(&first_cmaes, coarse_budget, config, &space, to_fine)?;
+                    evaluator.not_settled += on_coarse.not_settled;
+                    first
+                }
             };
-            // The first phase on the coarse model (planned on the machine too,
-            // with one): its values rank its own candidates only, and none of
-            // them is a best path of the run.
-            let coarse_problem = Problem {
-                model: coarse_model,
-                ..problem.clone()
-            };
-            let mut on_coarse = Evaluator {
-                problem: &coarse_problem,
-                spare: Mutex::new(vec![coarse_model.workspace()]),
-                best: None,
-                not_settled: 0,
-                progress,
-            };
-            let first = on_coarse.phase(&first_cmaes, coarse_budget, config, &space, to_fine)?;
-            evaluator.not_settled += on_coarse.not_settled;
-            // The second phase starts by scoring its mean on the product's
-            // model, so that the run's best is never worse than the first
-            // phase's result as the product's model sees it.
             let from = to_fine(&first.best_x);
-            let start_value = evaluator.score_all(&space, vec![from.clone()])[0];
-            progress.record(1, evaluator.best_value());
-            // The history is the best on the product's model so far: none
-            // during the first phase.
-            let mut history = vec![f64::INFINITY; first.best_so_far.len()];
-            history.push(start_value);
+            let mut history = first.best_so_far;
+            if coarse_model.is_some() {
+                // The history is the best on the product's model so far:
+                // none during the first phase. The second phase starts by
+                // scoring its mean on the product's model, so that the run's
+                // best is never worse than the first phase's result there.
+                history.fill(f64::INFINITY);
+                history.push(evaluator.score_all(&space, vec![from.clone()])[0]);
+                progress.record(1, evaluator.best_value());
+            }
+            let so_far = history.last().copied().unwrap_or(f64::INFINITY);
             let mut restarts = first.restarts;
-            let rest = budget - coarse_budget - 1;
+            let rest = budget - history.len();
             if rest > 0 {
+                // The second phase's stream: the same mixing, one level down.
                 let second = evaluator.phase(
-                    &cmaes(from, refine_sigma, second_seed),
+                    &cmaes(from, refine_sigma, run_seed(seed, 1)),
                     rest,
                     config,
                     &space,
                     |x| x.to_vec(),
                 )?;
-                history.extend(second.best_so_far.iter().map(|v| v.min(start_value)));
+                history.extend(second.best_so_far.iter().map(|v| v.min(so_far)));
                 restarts += second.restarts;
             }
             (history, restarts)
@@ -326,17 +311,7 @@ pub fn run_one(
             (only.best_so_far, only.restarts)
         }
     };
-    Ok(finish(evaluator, (i, seed, segments), history, restarts))
-}
-
-/// The result of run `i` (with its seed and `K`) from what it evaluated.
-fn finish(
-    evaluator: Evaluator,
-    (i, seed, segments): (usize, u64, usize),
-    history: Vec<f64>,
-    restarts: usize,
-) -> RunResult {
-    RunResult {
+    Ok(RunResult {
         run: i,
         seed,
         segments,
@@ -345,5 +320,5 @@ fn finish(
         restarts,
         best: evaluator.best,
         history,
-    }
+    })
 }
