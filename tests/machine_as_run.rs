@@ -8,7 +8,7 @@ mod machine_common;
 use machine_common::*;
 use timplan::gcode::canon::{Canon, Move};
 use timplan::gcode::rs274::{self, Rs274Dispenser};
-use timplan::machine::as_run::speed_profile;
+use timplan::machine::as_run::{as_run_by_move, laid_mm3, speed_profile};
 use timplan::machine::profile::Kind;
 use timplan::machine::{ExportOptions, ExportOutcome, Profile, check_program, export};
 use timplan::model::{Evaluation, Model, ModelOptions};
@@ -99,6 +99,42 @@ fn check_of_an_exported_program_reports_the_exports_metrics_for_every_profile() 
 /// `λ` bit for bit, one after another along the strokes; no piece is
 /// faster than the feed, and a valve's pump runs at its rate, `λ·v`, on
 /// every piece.
+/// The export's amount search takes each move's volume whole
+/// (`laid_mm3`); the path it keeps lays them piece by piece (`as_run`).
+/// They must agree, in total and move by move, or the search would aim
+/// at an amount the program does not lay.
+#[test]
+fn the_volumes_taken_whole_are_the_as_run_paths_volumes() {
+    let piece_mm = product("sample pad").domain.cell / 4.0;
+    for name in SHIPPED {
+        let p = profile(name);
+        for (what, path, amount, round) in cases() {
+            let out = export_ok(&p, &path, amount, round, what);
+            let canon: Vec<Canon> = out.moves.iter().map(|m| m.canon.clone()).collect();
+            let (run, by_move) = as_run_by_move(&canon, &p, piece_mm).unwrap();
+            let (total, whole) = laid_mm3(&canon, &p, true).unwrap();
+            assert!(
+                (total - run.total_mm3()).abs() <= 1e-12 * total,
+                "{name}, {what}: {total} against {} mm³",
+                run.total_mm3()
+            );
+            assert_eq!(whole.len(), by_move.len(), "{name}, {what}");
+            for (i, (a, b)) in whole.iter().zip(&by_move).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-12 * total,
+                    "{name}, {what}, move {i}: {a} against {b} mm³"
+                );
+            }
+            // The export aims within its amount check.
+            assert!(
+                (total - amount).abs() <= 1e-3 * amount,
+                "{name}, {what}: {total} mm³ for {amount}"
+            );
+            assert!(laid_mm3(&canon, &p, false).unwrap().1.is_empty());
+        }
+    }
+}
+
 #[test]
 fn the_speed_profile_is_the_as_run_paths_pieces_with_their_planned_speeds() {
     let piece_mm = product("sample pad").domain.cell / 4.0;

@@ -89,6 +89,30 @@ pub fn as_run_by_move(
     Ok((out.into_as_run(profile), by_move))
 }
 
+/// What [`as_run`] lays, without its path: the total (mm³) and, with
+/// `by_move`, what each of `moves` lays. A flowing move's volume is taken
+/// whole (its rate times its planned time), not piece by piece, so this
+/// costs a fraction of `as_run`: the export's amount search
+/// (`export::solve`) tries several feeds with it and builds the path once,
+/// for the feed it keeps. Equal to `as_run`'s volumes up to rounding.
+pub fn laid_mm3(
+    moves: &[Canon],
+    profile: &Profile,
+    by_move: bool,
+) -> Result<(f64, Vec<f64>), AsRunError> {
+    let mut out = Builder {
+        by_move: by_move.then(|| vec![0.0; moves.len()]),
+        totals_only: true,
+        ..Builder::default()
+    };
+    // The piece length plays no part when moves are taken whole.
+    lay_moves(moves, profile, f64::INFINITY, &mut out)?;
+    Ok((
+        out.bead_mm3 + out.dots_mm3,
+        out.by_move.take().unwrap_or_default(),
+    ))
+}
+
 /// The pieces of [`as_run`]'s path with their planned speeds. Made apart
 /// from `as_run`, once for a chosen path, so that the optimizer's
 /// evaluations do not pay for the speeds.
@@ -259,6 +283,8 @@ struct Builder {
     by_move: Option<Vec<f64>>,
     /// The move being laid.
     index: usize,
+    /// Only the volumes ([`laid_mm3`]): no points, each move laid whole.
+    totals_only: bool,
 }
 
 impl Builder {
@@ -299,6 +325,31 @@ impl Builder {
         piece_mm: f64,
     ) {
         let start = [from[0], from[1]];
+        if self.totals_only {
+            let volume = match (bead, motion) {
+                // The pieces' times telescope to this (`time_to`, not
+                // `move_time`, whose rounding differs where the head stops).
+                (Bead::Rate(rate), _) => rate * planned.time_between(0.0, planned.len, accel),
+                (Bead::PerMm(per_mm), &Canon::Line { to, .. }) => {
+                    per_mm * dist(start, [to[0], to[1]])
+                }
+                (
+                    Bead::PerMm(per_mm),
+                    &Canon::Arc {
+                        to,
+                        center,
+                        clockwise,
+                        turns,
+                        ..
+                    },
+                ) => per_mm * arc::plane_length(start, [to[0], to[1]], center, clockwise, turns),
+                (Bead::Volume(v), Canon::Line { .. } | Canon::Arc { .. }) => v,
+                _ => return,
+            };
+            self.bead_mm3 += volume;
+            self.count(volume);
+            return;
+        }
         if self.points.is_empty() {
             self.points.push(start);
         }

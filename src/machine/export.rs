@@ -7,7 +7,7 @@
 //! when every check passed; nothing here writes a file except
 //! `write_program`, on the caller's word.
 
-use super::as_run::{AsRun, AsRunError, as_run, as_run_by_move};
+use super::as_run::{AsRun, AsRunError, as_run, as_run_by_move, laid_mm3};
 use super::checks;
 use super::corners::{round_corners, slow_corners};
 use super::cycle::cycle_time;
@@ -436,27 +436,45 @@ fn solve(
         strokes: strokes.clone(),
         feeds,
     };
-    // What each group lays on `moves`: the as-run path's total for one
-    // group over all strokes, each stroke's own (bead and its dots) else.
-    let lay = |emitted: &Emitted| -> Result<(AsRun, Vec<f64>), ExportError> {
-        let canon: Vec<Canon> = emitted.moves.iter().map(|m| m.canon.clone()).collect();
+    // What each group lays on `moves`: the total for one group over all
+    // strokes, each stroke's own (bead and its dots) else.
+    let per_group = |emitted: &Emitted, total: f64, by_move: Vec<f64>| -> Vec<f64> {
         if !shares.per_stroke {
-            let as_run = as_run(&canon, profile, piece_mm).map_err(ExportError::AsRun)?;
-            let total = as_run.total_mm3();
-            return Ok((as_run, vec![total]));
+            return vec![total];
         }
-        let (as_run, by_move) =
-            as_run_by_move(&canon, profile, piece_mm).map_err(ExportError::AsRun)?;
         let mut laid = vec![0.0; strokes.len()];
         for (m, v) in emitted.moves.iter().zip(by_move) {
             if let Some(slot) = m.label.stroke().and_then(|s| laid.get_mut(s)) {
                 *slot += v;
             }
         }
-        Ok((as_run, laid))
+        laid
+    };
+    let canon = |emitted: &Emitted| -> Vec<Canon> {
+        emitted.moves.iter().map(|m| m.canon.clone()).collect()
+    };
+    // A trial of the search needs only the volumes; the as-run path is built
+    // once, for the beads kept.
+    let volumes = |emitted: &Emitted| -> Result<Vec<f64>, ExportError> {
+        let (total, by_move) =
+            laid_mm3(&canon(emitted), profile, shares.per_stroke).map_err(ExportError::AsRun)?;
+        Ok(per_group(emitted, total, by_move))
+    };
+    let lay = |emitted: &Emitted| -> Result<(AsRun, Vec<f64>), ExportError> {
+        let moves = canon(emitted);
+        let (as_run, by_move) = if shares.per_stroke {
+            as_run_by_move(&moves, profile, piece_mm).map_err(ExportError::AsRun)?
+        } else {
+            (
+                as_run(&moves, profile, piece_mm).map_err(ExportError::AsRun)?,
+                Vec::new(),
+            )
+        };
+        let total = as_run.total_mm3();
+        Ok((as_run, per_group(emitted, total, by_move)))
     };
     // The last plan on which every group stood at its best.
-    let mut joint: Option<(Vec<Feed>, Emitted, AsRun, Vec<f64>)> = None;
+    let mut joint: Option<(Vec<Feed>, Emitted)> = None;
     'solve: for _ in 0..AMOUNT_ITERATIONS {
         let mut group_feeds = Vec::with_capacity(searches.len());
         for s in &searches {
@@ -471,7 +489,7 @@ fn solve(
         }
         let plan = program(shares.stroke_feeds(&group_feeds, strokes.len()));
         let emitted = moves_only(&plan, profile)?;
-        let (as_run, laid) = lay(&emitted)?;
+        let laid = volumes(&emitted)?;
         let mut at_best = true;
         for ((s, &total), (&target, &feed)) in searches
             .iter_mut()
@@ -519,7 +537,7 @@ fn solve(
             };
         }
         if at_best {
-            joint = Some((plan.feeds, emitted, as_run, laid));
+            joint = Some((plan.feeds, emitted));
         }
         if searches.iter().all(|s| s.finished) {
             break;
@@ -536,16 +554,16 @@ fn solve(
         )));
     };
     let feeds = shares.stroke_feeds(&best, strokes.len());
-    // The plan of the best beads: the last one tried when each group's
-    // best came last, else made once more.
-    let (feeds, emitted, as_run, laid) = match joint {
+    // The moves of the best beads: the last ones tried when each group's
+    // best came last, else made once more; their as-run path, once.
+    let (feeds, emitted) = match joint {
         Some(j) if j.0 == feeds => j,
         _ => {
             let emitted = moves_only(&program(feeds.clone()), profile)?;
-            let (as_run, laid) = lay(&emitted)?;
-            (feeds, emitted, as_run, laid)
+            (feeds, emitted)
         }
     };
+    let (as_run, laid) = lay(&emitted)?;
     let stroke_amounts = if shares.per_stroke {
         shares
             .targets

@@ -25,6 +25,9 @@ pub struct Zone {
     /// The outline (outer ring and holes) as segments: how deep a path
     /// goes into the zone is its distance from them.
     edges: Vec<[Point; 2]>,
+    /// `[x0, y0, x1, y1]` of the outline: a move whose own box stays
+    /// farther from it than any part reaches cannot touch the zone.
+    bounds: [f64; 4],
 }
 
 /// Chords of arcs deviate from the arc by at most this much; distances are
@@ -44,6 +47,16 @@ impl Zone {
         let axis = Segment::new(Vector::new(a[0], a[1]), Vector::new(b[0], b[1]));
         parry2d_f64::query::distance(&Pose::identity(), &axis, &Pose::identity(), mesh)
             .map_or(0.0, |d| d.distance)
+    }
+
+    /// A lower bound (mm) on the distance from a polyline whose points lie
+    /// in the box `[x0, y0, x1, y1]` to the zone: the distance between the
+    /// two boxes.
+    fn box_distance(&self, b: [f64; 4]) -> f64 {
+        let z = self.bounds;
+        let dx = (z[0] - b[2]).max(b[0] - z[2]).max(0.0);
+        let dy = (z[1] - b[3]).max(b[1] - z[3]).max(0.0);
+        dx.hypot(dy)
     }
 
     /// How deep (mm) the segment `a`–`b` reaches into the zone: the largest
@@ -78,6 +91,27 @@ fn ring_edges<'a>(rings: impl Iterator<Item = &'a [Point]>) -> Vec<[Point; 2]> {
     rings
         .flat_map(|r| (0..r.len()).map(move |i| [r[i], r[(i + 1) % r.len()]]))
         .collect()
+}
+
+/// The box `[x0, y0, x1, y1]` around `points` (empty: inverted, so that
+/// every distance to it is infinite).
+fn bounds<'a>(points: impl IntoIterator<Item = &'a Point>) -> [f64; 4] {
+    points.into_iter().fold(
+        [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        |b, p| {
+            [
+                b[0].min(p[0]),
+                b[1].min(p[1]),
+                b[2].max(p[0]),
+                b[3].max(p[1]),
+            ]
+        },
+    )
 }
 
 /// The product's taboo zones placed on the machine by the fixture.
@@ -120,10 +154,12 @@ pub fn taboo_zones(product: &Product, profile: &Profile) -> Vec<Zone> {
                         .collect()
                 })
                 .collect();
+            let edges = ring_edges(machine.iter().map(Vec::as_slice));
             Zone {
                 index: region.index,
                 mesh: TriMesh::new(vertices, triangles).ok(),
-                edges: ring_edges(machine.iter().map(Vec::as_slice)),
+                bounds: bounds(edges.iter().flatten()),
+                edges,
             }
         })
         .collect()
@@ -235,7 +271,21 @@ pub fn check_keepout(
         if below_safe {
             parts.push((Part::Nozzle, profile.dispenser.nozzle_radius_mm));
         }
+        // Nothing of this move can touch a zone farther than its widest
+        // part reaches, the chords' sagitta included.
+        let Some(reach) = parts
+            .iter()
+            .map(|(_, half_width)| half_width + clearance)
+            .reduce(f64::max)
+        else {
+            continue;
+        };
+        let start = [step.from[0], step.from[1]];
+        let span = bounds(std::iter::once(&start).chain(&pieces));
         for zone in zones {
+            if zone.box_distance(span) > reach + CHORD_SAGITTA_MM {
+                continue;
+            }
             let mut from = [step.from[0], step.from[1]];
             let mut d = f64::INFINITY;
             for p in &pieces {
@@ -279,6 +329,7 @@ pub fn check_keepout(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gcode::canon::Timing;
 
     fn zone(outer: Vec<Point>, holes: Vec<Vec<Point>>) -> Zone {
         let polygon = geo::Polygon::new(
@@ -302,6 +353,7 @@ mod tests {
                     .collect(),
             )
             .ok(),
+            bounds: bounds(&outer),
             edges: ring_edges(
                 std::iter::once(outer.as_slice()).chain(holes.iter().map(Vec::as_slice)),
             ),
@@ -343,6 +395,60 @@ mod tests {
         );
         assert!((frame.distance([5.0, 5.0], [5.0, 5.0]) - 3.0).abs() < 1e-12);
         assert_eq!(frame.distance([1.0, 5.0], [1.0, 6.0]), 0.0);
+    }
+
+    #[test]
+    fn a_move_is_judged_exactly_at_the_edge_of_what_its_box_rules_out() {
+        let text = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("machines/linuxcnc-gantry.toml"),
+        )
+        .unwrap();
+        let p = Profile::from_toml_str(&text, "gantry").unwrap();
+        let zones = [zone(
+            vec![[20.0, 20.0], [30.0, 20.0], [30.0, 30.0], [20.0, 30.0]],
+            vec![],
+        )];
+        // A bead of 2 mm and a clearance of 0.5 mm reach 1.5 mm from the axis.
+        let reach = 1.0 + p.keepout.clearance_mm;
+        let bead_along = |y: f64| {
+            let z = 1.0;
+            [
+                Canon::Rapid { to: [0.0, y, z] },
+                Canon::Dispenser {
+                    on: true,
+                    timing: Timing::Immediate,
+                },
+                Canon::Line {
+                    to: [50.0, y, z],
+                    feed_mm_per_min: 600.0,
+                },
+            ]
+        };
+        let name = |i: usize| format!("move {i}");
+        let hits = |moves: &[Canon]| check_keepout(moves, &zones, 2.0, &p, 1, &name);
+        // Its box is 0.01 mm past the reach: no touch. Inside it, the
+        // exact distance decides, and the bead touches.
+        assert!(hits(&bead_along(30.0 + reach + 0.01)).is_empty());
+        let touch = hits(&bead_along(30.0 + reach - 0.01));
+        assert_eq!(touch.len(), 1);
+        assert!((touch[0].path_distance_mm - (reach - 0.01)).abs() < 1e-9);
+        // A diagonal whose box overlaps the zone's but whose axis passes
+        // 2.1 mm from its corner (30, 30): measured, and clear.
+        let c = 30.0 + 2.1 / std::f64::consts::SQRT_2;
+        let diagonal = [
+            Canon::Rapid {
+                to: [c - 10.0, c + 10.0, 1.0],
+            },
+            Canon::Dispenser {
+                on: true,
+                timing: Timing::Immediate,
+            },
+            Canon::Line {
+                to: [c + 10.0, c - 10.0, 1.0],
+                feed_mm_per_min: 600.0,
+            },
+        ];
+        assert!(hits(&diagonal).is_empty());
     }
 
     #[test]
