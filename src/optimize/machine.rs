@@ -4,6 +4,22 @@
 //! rounded where they can be, the planned speed, `λ_k` per piece, the dwell
 //! dots), the model evaluates that as-run path, and what the machine cannot
 //! do enters as `w_machine · L_machine` (`machine::penalty`).
+//!
+//! Cost (issue 14 asks for at most 1.3× the plain evaluation; `timplan
+//! bench --machine M`, CPU time, one thread, 2 000 evaluations, interleaved
+//! with the plain one). The planning's amount search tries each feed on the
+//! moves' volumes taken whole (`as_run::laid_mm3`) and lays the as-run path
+//! piece by piece once, for the feed it keeps; keep-out skips a zone whose
+//! box lies farther than any part of the move reaches. On fixture 02 and
+//! sample B's best path that took the planning from 286–432 µs to 87–210 µs
+//! a candidate on the three profiles measured before and after in one run
+//! (linuxcnc-analog, linuxcnc-gantry, marlin-syringe), and the whole from
+//! 1.30–1.46× the plain evaluation to 0.97–1.25×. On all nine shipped
+//! profiles the planning is 89–162 µs (0.07–0.19× the plain evaluation) and
+//! the whole 1.01–1.27×, except grbl-laser-pump (1.41× and 1.34×): there
+//! the model itself works harder, since the as-run path (rounded corners,
+//! a constant bead) seals voids that the polyline does not, and the plain
+//! model on that as-run path costs 1.21× the polyline.
 
 use crate::machine::as_run::RunSample;
 use crate::machine::export::{ExportOptions, Planner};
