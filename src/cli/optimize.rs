@@ -1,5 +1,5 @@
 //! `timplan optimize PRODUCT [--runs R] [--evals N] [--segments A..B]
-//! [--seed S] [--threads T] [--restarts none|ipop] [--strokes auto|1]
+//! [--seed S] [--threads T] [--restarts none|ipop] [--strokes auto|1] [--from PATH]
 //! [--out DIR] [--force] [--json] [--quiet]`: independent CMA-ES runs
 //! (`spec/optimizer.md`, "Runs"), or the sub-areas of a split product
 //! ("Split products"), or one stroke per group of cooling regions
@@ -10,6 +10,7 @@ use super::{Outcome, inputs};
 use anyhow::{Result, bail};
 use std::path::{Path as FsPath, PathBuf};
 use std::time::{Duration, Instant};
+use timplan::geom::Point;
 use timplan::machine::Profile;
 use timplan::machine::profile::Kind;
 use timplan::model::warnings::Warning;
@@ -60,6 +61,15 @@ pub struct Args {
     /// `direct` is the paper's set-up, one CMA-ES from the window centre.
     #[arg(long, value_enum, default_value_t = StrategyArg::Tour)]
     strategy: StrategyArg,
+    /// Start every run from this path.json and refine it: its strokes keep
+    /// their number and order (the nozzle off between them), each cut into
+    /// ⌈K/M⌉ segments of the M strokes (or kept at its own, if more); a run
+    /// scores them first, so it never ends worse. Its amounts and dots are not used:
+    /// the product's amount is laid at one feed. For an engineer's pattern
+    /// of several strokes (an X), which one stroke cannot reproduce. Not
+    /// with [[split]] tables; the groups of separate pads are not used.
+    #[arg(long, value_name = "PATH_JSON", conflicts_with_all = ["strategy", "strokes"])]
+    from: Option<PathBuf>,
     /// `auto`: one stroke per group of cooling regions (regions whose
     /// outlines, grown by the bead width, overlap), joined by travel with
     /// the nozzle off; `1`: one stroke over the whole domain, as in the
@@ -171,6 +181,11 @@ pub fn run(args: Args) -> Result<Outcome> {
         .unwrap_or_else(|| default_out_dir(&args.product));
     // Refuse before hours of work, not after.
     check_outputs(&out_dir, &args.product, args.force)?;
+    let from = args
+        .from
+        .as_deref()
+        .map(|file| start_strokes(file, &product))
+        .transpose()?;
     let model = Model::new(&product, ModelOptions::default());
     let band = model
         .warnings()
@@ -195,6 +210,7 @@ pub fn run(args: Args) -> Result<Outcome> {
             RestartsArg::Ipop => Restarts::Ipop,
         },
         strategy: match args.strategy {
+            _ if from.is_some() => Strategy::FROM_PATH,
             StrategyArg::CoarseToFine => Strategy::COARSE_TO_FINE,
             StrategyArg::Tour => Strategy::TOUR,
             StrategyArg::Direct => Strategy::Direct,
@@ -208,7 +224,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     };
     // Whether the product has separate groups at all (then best.json says
     // which --strokes chose its path), and which are optimized.
-    let separate = separate_groups(&product, Strokes::Auto);
+    let separate = separate_groups(&product, Strokes::Auto).filter(|_| from.is_none());
     let groups = separate.as_deref().filter(|_| strokes == Strokes::Auto);
     let areas = product.splits.len().max(groups.map_or(1, <[_]>::len));
     let total = config.runs * config.evaluations * areas;
@@ -222,6 +238,7 @@ pub fn run(args: Args) -> Result<Outcome> {
                 &product,
                 &model,
                 groups,
+                from.as_deref(),
                 &config,
                 threads,
                 &progress,
@@ -290,6 +307,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         crosscheck: Some(cross.summary()),
         machine: machine.as_ref(),
         strokes: separate.is_some().then_some(strokes),
+        from: args.from.as_deref(),
     };
     outputs::write_all(&out_dir, &run, &optimized, args.force)?;
     if args.json {
@@ -344,6 +362,7 @@ fn optimize_product(
     product: &Product,
     model: &Model,
     groups: Option<&[CoolingGroup]>,
+    from: Option<&[Vec<Point>]>,
     config: &RunsConfig,
     threads: Option<usize>,
     progress: &Progress,
@@ -361,6 +380,7 @@ fn optimize_product(
         });
         let problem = Problem {
             machine: aware.as_ref(),
+            from,
             ..Problem::whole(model, product.domain.width, product.domain.height)
         };
         Ok(Optimized::Whole(optimize(
@@ -371,6 +391,42 @@ fn optimize_product(
             product, options, config, threads, progress, machine,
         )?)))
     }
+}
+
+/// The strokes of `--from`: every stroke of at least two points, each point
+/// on the product's domain (the search's window). A split product's
+/// sub-areas have fixed stitch points, which a given path does not know.
+fn start_strokes(file: &FsPath, product: &Product) -> Result<Vec<Vec<Point>>> {
+    if !product.splits.is_empty() {
+        bail!(
+            "--from {}: the product has [[split]] tables, whose sub-areas are optimized apart              through their stitch points; --from is for a product without them",
+            file.display()
+        );
+    }
+    let path = inputs::path(file)?;
+    let (w, h) = (product.domain.width, product.domain.height);
+    for (i, stroke) in path.strokes.iter().enumerate() {
+        if let Some((j, p)) = stroke
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(p[0] >= 0.0 && p[0] <= w && p[1] >= 0.0 && p[1] <= h))
+        {
+            bail!(
+                "--from {}: strokes[{i}][{j}] = [{}, {}] lies outside the product's domain                  [0, {w}] × [0, {h}] mm; the search moves points only inside it",
+                file.display(),
+                p[0],
+                p[1]
+            );
+        }
+    }
+    let strokes: Vec<Vec<Point>> = path.strokes.into_iter().filter(|s| s.len() >= 2).collect();
+    if strokes.is_empty() {
+        bail!(
+            "--from {}: the path has no stroke of two points or more (only dots?); the search              refines strokes",
+            file.display()
+        );
+    }
+    Ok(strokes)
 }
 
 /// `--feed` and `--max-cycle-time`, checked against the machine.

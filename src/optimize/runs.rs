@@ -67,6 +67,14 @@ pub enum Strategy {
         start: Start,
         coarse_cells: usize,
     },
+    /// `optimize --from PATH`: every run refines the strokes of
+    /// [`Problem::from`], each cut into `⌈K/M⌉` segments of `M` strokes or
+    /// kept at its own if it has more. It scores them first (one evaluation
+    /// of its budget), so that it never ends worse than they are as cut
+    /// (cutting a straight segment moves the model's result by about 1e-5
+    /// relative), then runs one CMA-ES from them with `sigma0` over the
+    /// rest. Without `from`, as [`Strategy::Direct`].
+    FromPath { sigma0: f64 },
 }
 
 /// Where the first phase of a run starts.
@@ -104,6 +112,9 @@ impl Strategy {
         start: Start::Tour { sigma0: 0.05 },
         coarse_cells: 2,
     };
+
+    /// `optimize --from`: the tour start's step size around the given path.
+    pub const FROM_PATH: Strategy = Strategy::FromPath { sigma0: 0.05 };
 }
 
 impl Default for RunsConfig {
@@ -134,6 +145,9 @@ pub struct Problem<'a> {
     /// `optimize --machine`: candidates are scored as this machine lays
     /// them; `None`, by the model on the polyline.
     pub machine: Option<&'a MachineAware<'a>>,
+    /// `optimize --from`: the strokes every run starts from
+    /// ([`Strategy::FromPath`]); then there are no fixed points.
+    pub from: Option<&'a [Vec<Point>]>,
 }
 
 impl<'a> Problem<'a> {
@@ -145,6 +159,7 @@ impl<'a> Problem<'a> {
             start: None,
             end: None,
             machine: None,
+            from: None,
         }
     }
 
@@ -163,8 +178,21 @@ impl<'a> Problem<'a> {
         }
     }
 
+    /// The search space of a run of `K = segments`: one stroke, or with
+    /// [`Problem::from`] its `M` strokes, each of its own segments or
+    /// `⌈K/M⌉`, whichever is more.
     pub fn space(&self, segments: usize) -> Result<SearchSpace, SearchSpaceError> {
-        SearchSpace::new(self.window, segments, self.start, self.end)
+        match self.from {
+            None => SearchSpace::new(self.window, segments, self.start, self.end),
+            Some(strokes) => {
+                let each = segments.div_ceil(strokes.len().max(1));
+                let counts: Vec<usize> = strokes
+                    .iter()
+                    .map(|s| s.len().saturating_sub(1).max(each))
+                    .collect();
+                SearchSpace::strokes(self.window, &counts)
+            }
+        }
     }
 }
 

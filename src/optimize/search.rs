@@ -6,6 +6,13 @@
 //!
 //! The amount is not searched either: the path carries none, so the model
 //! lays the product's default amount (`spec/model.md §2`) at a constant feed.
+//!
+//! `optimize --from PATH` searches the strokes of a given path instead:
+//! several strokes of their own segment counts, the nozzle off between
+//! them, their points normalised alike, one `λ` over their whole length
+//! ([`SearchSpace::strokes`]). That goes past the spec's one stroke per
+//! area: it lets an engineer's pattern of crossing strokes (an X) be
+//! refined, which one stroke cannot reproduce.
 
 use crate::geom::Point;
 use crate::path::Path;
@@ -24,6 +31,8 @@ pub enum SearchSpaceError {
     NothingToSearch { segments: usize },
     #[error("the fixed {which} point [{}, {}] lies outside the optimization window", .point[0], .point[1])]
     FixedOutside { which: &'static str, point: Point },
+    #[error("no strokes to search: give at least one stroke")]
+    NoStrokes,
 }
 
 /// One stroke of `segments` segments in `window`, with optional fixed ends.
@@ -31,9 +40,12 @@ pub enum SearchSpaceError {
 pub struct SearchSpace {
     /// `[x0, y0, x1, y1]`, mm, in the coordinates of the model evaluated.
     window: [f64; 4],
+    /// Of the first stroke, the only one unless [`SearchSpace::strokes`].
     segments: usize,
     start: Option<Point>,
     end: Option<Point>,
+    /// Segments of each stroke after the first (no fixed points there).
+    more: Vec<usize>,
 }
 
 /// How far a fixed point may sit outside the window and still count as on
@@ -72,7 +84,27 @@ impl SearchSpace {
             segments,
             start,
             end,
+            more: Vec::new(),
         })
+    }
+
+    /// Several free strokes in `window`, stroke `i` of `segments[i]`
+    /// segments; the candidate holds their points stroke after stroke.
+    pub fn strokes(window: [f64; 4], segments: &[usize]) -> Result<SearchSpace, SearchSpaceError> {
+        let (&first, rest) = segments.split_first().ok_or(SearchSpaceError::NoStrokes)?;
+        if let Some(&k) = rest.iter().find(|&&k| k == 0) {
+            return Err(SearchSpaceError::NoSegments { segments: k });
+        }
+        let mut space = SearchSpace::new(window, first, None, None)?;
+        space.more = rest.to_vec();
+        Ok(space)
+    }
+
+    /// Segments of each stroke.
+    pub fn stroke_segments(&self) -> Vec<usize> {
+        std::iter::once(self.segments)
+            .chain(self.more.iter().copied())
+            .collect()
     }
 
     /// The whole domain of a model, `[0, width] × [0, height]`, no fixed points.
@@ -93,9 +125,10 @@ impl SearchSpace {
         self.window
     }
 
-    /// Points of the stroke that the optimizer moves.
+    /// Points of the strokes that the optimizer moves.
     pub fn free_points(&self) -> usize {
         self.segments + 1 - usize::from(self.start.is_some()) - usize::from(self.end.is_some())
+            + self.more.iter().map(|k| k + 1).sum::<usize>()
     }
 
     /// The fixed start and end points, if any.
@@ -110,18 +143,38 @@ impl SearchSpace {
 
     /// The stroke's points for a candidate `x` (length [`Self::dimension`],
     /// values in `[0, 1]`): the fixed start, the free points in order, the
-    /// fixed end. Fixed points are copied bit for bit.
+    /// fixed end. Fixed points are copied bit for bit. Of a space of
+    /// several strokes, the first stroke's ([`Self::stroke_points`] gives all).
     pub fn points(&self, x: &[f64]) -> Vec<Point> {
         debug_assert_eq!(x.len(), self.dimension());
-        let [x0, y0, x1, y1] = self.window;
+        let first = 2
+            * (self.segments + 1
+                - usize::from(self.start.is_some())
+                - usize::from(self.end.is_some()));
         let mut points = Vec::with_capacity(self.segments + 1);
         points.extend(self.start);
-        points.extend(
-            x.chunks_exact(2)
-                .map(|uv| [x0 + uv[0] * (x1 - x0), y0 + uv[1] * (y1 - y0)]),
-        );
+        points.extend(self.denormalised(&x[..first]));
         points.extend(self.end);
         points
+    }
+
+    /// Every stroke's points for a candidate `x`, in order.
+    pub fn stroke_points(&self, x: &[f64]) -> Vec<Vec<Point>> {
+        let first = 2 * (self.dimension() / 2 - self.more.iter().map(|k| k + 1).sum::<usize>());
+        let mut strokes = vec![self.points(x)];
+        let mut at = first;
+        for k in &self.more {
+            let n = 2 * (k + 1);
+            strokes.push(self.denormalised(&x[at..at + n]).collect());
+            at += n;
+        }
+        strokes
+    }
+
+    fn denormalised<'x>(&self, x: &'x [f64]) -> impl Iterator<Item = Point> + 'x {
+        let [x0, y0, x1, y1] = self.window;
+        x.chunks_exact(2)
+            .map(move |uv| [x0 + uv[0] * (x1 - x0), y0 + uv[1] * (y1 - y0)])
     }
 
     /// The spec's start mean: every free point at the window centre.
@@ -147,9 +200,32 @@ impl SearchSpace {
             .collect()
     }
 
-    /// The candidate as a one-stroke path with the default amount.
+    /// The candidate of a space of several strokes: their points, stroke
+    /// after stroke (each `segments + 1` of them), clamped to the window.
+    pub fn encode_strokes(&self, strokes: &[Vec<Point>]) -> Vec<f64> {
+        debug_assert_eq!(strokes.len(), 1 + self.more.len());
+        let mut x = self.encode(&strokes[0]);
+        let [x0, y0, x1, y1] = self.window;
+        for (stroke, k) in strokes[1..].iter().zip(&self.more) {
+            debug_assert_eq!(stroke.len(), k + 1);
+            x.extend(stroke.iter().flat_map(|p| {
+                [
+                    ((p[0] - x0) / (x1 - x0)).clamp(0.0, 1.0),
+                    ((p[1] - y0) / (y1 - y0)).clamp(0.0, 1.0),
+                ]
+            }));
+        }
+        x
+    }
+
+    /// The candidate as a path with the default amount: one stroke, or
+    /// the strokes of [`Self::strokes`].
     pub fn path(&self, x: &[f64]) -> Path {
-        Path::from_strokes(vec![self.points(x)])
+        if self.more.is_empty() {
+            Path::from_strokes(vec![self.points(x)])
+        } else {
+            Path::from_strokes(self.stroke_points(x))
+        }
     }
 }
 
@@ -231,6 +307,33 @@ mod tests {
         let space = SearchSpace::new([10.0, 0.0, 30.0, 10.0], 2, Some([10.0, 5.0]), None).unwrap();
         let x = [0.25, 0.5, 1.0, 0.75];
         assert_eq!(space.encode(&space.points(&x)), x.to_vec());
+    }
+
+    #[test]
+    fn several_strokes_are_searched_stroke_after_stroke() {
+        let space = SearchSpace::strokes([0.0, 0.0, 20.0, 10.0], &[1, 2]).unwrap();
+        assert_eq!(space.stroke_segments(), vec![1, 2]);
+        assert_eq!(space.free_points(), 5);
+        assert_eq!(space.dimension(), 10);
+        let x = [0.0, 0.0, 1.0, 1.0, 0.5, 0.5, 0.25, 0.0, 1.0, 0.5];
+        let strokes = space.stroke_points(&x);
+        assert_eq!(
+            strokes,
+            vec![
+                vec![[0.0, 0.0], [20.0, 10.0]],
+                vec![[10.0, 5.0], [5.0, 0.0], [20.0, 5.0]]
+            ]
+        );
+        assert_eq!(space.encode_strokes(&strokes), x.to_vec());
+        assert_eq!(space.path(&x).strokes, strokes);
+        assert_eq!(
+            SearchSpace::strokes([0.0, 0.0, 1.0, 1.0], &[]),
+            Err(SearchSpaceError::NoStrokes)
+        );
+        assert_eq!(
+            SearchSpace::strokes([0.0, 0.0, 1.0, 1.0], &[2, 0]),
+            Err(SearchSpaceError::NoSegments { segments: 0 })
+        );
     }
 
     #[test]

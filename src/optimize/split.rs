@@ -230,6 +230,7 @@ pub(super) fn optimize_area(
         start,
         end,
         machine: aware.as_ref(),
+        from: None,
     };
     let runs =
         optimize(&problem, config, threads, progress).map_err(|source| SplitError::Runs {

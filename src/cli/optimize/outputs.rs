@@ -34,6 +34,18 @@ pub struct RunInfo<'a> {
     /// `--strokes`, when the product has separate groups of cooling regions
     /// (else it chose nothing, and the outputs do not name it).
     pub strokes: Option<Strokes>,
+    /// `--from`: the path every run started from, as given.
+    pub from: Option<&'a FsPath>,
+}
+
+impl RunInfo<'_> {
+    /// [`strategy_text`] of the runs, naming the `--from` file.
+    pub fn strategy(&self) -> String {
+        match self.from {
+            Some(file) => format!("{} {}", strategy_text(self.config.strategy), file.display()),
+            None => strategy_text(self.config.strategy),
+        }
+    }
 }
 
 /// Writes every file of [`OUTPUT_FILES`] into `dir`, each atomically.
@@ -87,6 +99,9 @@ pub fn restarts_name(r: Restarts) -> &'static str {
 pub fn strategy_text(s: Strategy) -> String {
     match s {
         Strategy::Direct => "direct".into(),
+        Strategy::FromPath { sigma0 } => {
+            format!("from a given path's strokes with σ0 = {sigma0}:")
+        }
         Strategy::CoarseToFine {
             coarse_share,
             refine_sigma,
@@ -120,7 +135,7 @@ fn config_json(run: &RunInfo) -> Value {
         "segments": c.segments.to_string(),
         "seed": c.seed,
         "restarts": restarts_name(c.restarts),
-        "strategy": strategy_text(c.strategy),
+        "strategy": run.strategy(),
         "population": c.population,
         "sigma0": c.sigma0,
     });
@@ -371,7 +386,7 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
         c.evaluations,
         c.segments,
         c.seed,
-        strategy_text(c.strategy),
+        run.strategy(),
         restarts_name(c.restarts),
         run.seconds,
         run.evaluations as f64 / run.seconds.max(1e-9)

@@ -4,7 +4,7 @@
 
 use super::Optimized;
 use super::machine::MachineOutcome;
-use super::outputs::{RunInfo, best_scored_path, restarts_name, strategy_text};
+use super::outputs::{RunInfo, best_scored_path, restarts_name};
 use crate::cli::picture::{metrics, region_cover};
 use anyhow::Result;
 use timplan::model::{Evaluation, Model, ModelOptions, Workspace};
@@ -224,12 +224,15 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
         ),
         (
             "CMA-ES".to_string(),
-            format!(
-                "from the window centre, σ0 = {:.4}; {}; restarts {}",
-                c.sigma0,
-                strategy_text(c.strategy),
-                restarts_name(c.restarts)
-            ),
+            match run.from {
+                None => format!(
+                    "from the window centre, σ0 = {:.4}; {}; restarts {}",
+                    c.sigma0,
+                    run.strategy(),
+                    restarts_name(c.restarts)
+                ),
+                Some(_) => format!("{}; restarts {}", run.strategy(), restarts_name(c.restarts)),
+            },
         ),
         (
             "time".to_string(),

@@ -234,7 +234,36 @@ pub fn run_one(
     };
     let budget = config.evaluations;
     let coarse_segments = segments.div_ceil(2);
+    let given = match (config.strategy, problem.from) {
+        (Strategy::FromPath { sigma0 }, Some(from)) => Some((sigma0, from)),
+        _ => None,
+    };
     let (history, restarts) = match config.strategy {
+        _ if let Some((sigma0, from)) = given => {
+            // The given strokes first, so that no run ends worse than them.
+            let cut: Vec<Vec<_>> = from
+                .iter()
+                .zip(space.stroke_segments())
+                .map(|(stroke, k)| subdivide(stroke, k))
+                .collect();
+            let mean0 = space.encode_strokes(&cut);
+            let mut history = evaluator.score_all(&space, vec![mean0.clone()]);
+            progress.record(1, evaluator.best_value());
+            let so_far = history[0];
+            let mut restarts = 0;
+            if budget > 1 {
+                let rest = evaluator.phase(
+                    &cmaes(mean0, sigma0, seed),
+                    budget - 1,
+                    config,
+                    &space,
+                    |x| x.to_vec(),
+                )?;
+                history.extend(rest.best_so_far.iter().map(|v| v.min(so_far)));
+                restarts = rest.restarts;
+            }
+            (history, restarts)
+        }
         Strategy::CoarseToFine {
             coarse_share,
             refine_sigma,
