@@ -109,6 +109,8 @@ fn the_given_strokes_are_refined_and_no_run_ends_worse_than_them() {
     let out = run_from(&product_file, &x_file, &out_dir, "1", "2");
     assert!(matches!(out.status.code(), Some(0 | 1)), "{}", stderr(&out));
     assert_eq!(run_bests(&out_dir), vec![start, start]);
+    let said = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(said.contains("no run improved on it"), "{said}");
     let out = run_from(&product_file, &x_file, &out_dir, "1000", "2");
     assert!(matches!(out.status.code(), Some(0 | 1)), "{}", stderr(&out));
     for value in run_bests(&out_dir) {
@@ -117,6 +119,8 @@ fn the_given_strokes_are_refined_and_no_run_ends_worse_than_them() {
             "a run ends at {value}, above the X's {start}"
         );
     }
+    let said = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(said.contains("runs improved on it"), "{said}");
     let best = read_json(&out_dir.join("best.json"));
     let objective = best["metrics"]["objective"].as_f64().unwrap();
     assert!(

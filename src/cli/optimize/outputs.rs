@@ -407,6 +407,31 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
             fixed(runs.median_best_objective(), 6),
             runs.runs.len()
         );
+        // `--from`: each run scored the given strokes (cut into its
+        // segments) first; say whether the search found anything better.
+        if let (Some(file), Some(&given)) = (run.from, best.history.first()) {
+            let improved = runs
+                .runs
+                .iter()
+                .filter(|r| r.history.first().is_some_and(|&g| r.best_objective() < g))
+                .count();
+            let _ = if best.best_objective() < given {
+                writeln!(
+                    out,
+                    "  {}: objective {} as the best run cut it; {improved}/{} runs improved on it",
+                    file.display(),
+                    fixed(given, 6),
+                    runs.runs.len()
+                )
+            } else {
+                writeln!(
+                    out,
+                    "  {}: objective {}; no run improved on it, so the result is that path",
+                    file.display(),
+                    fixed(given, 6)
+                )
+            };
+        }
     }
     match optimized {
         Optimized::Split(split) if split.joined == Joined::Travel => {
