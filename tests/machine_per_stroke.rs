@@ -116,6 +116,11 @@ fn strokes_without_their_own_amounts_write_mains_programs_byte_for_byte() {
     // `export samples/a-ecu-pad.toml two-strokes.json --machine M
     // [--round-corners] --allow-unconverged`. The same path with one λ on
     // every segment (its own amounts follow the lengths) writes them too.
+    // Except marlin-syringe-rc, rewritten when the amount search began to
+    // judge its trial feeds on each move's volume taken whole: an axis
+    // pump's printed E words make the trials' misses near ties, so the
+    // search ended one feed step away, F1259.5063 for F1259.5049 and one E
+    // word 1e-4 apart, laying the same 345.600 mm³.
     let dir = tempfile::tempdir().unwrap();
     let uniform = dir.path().join("uniform.json");
     std::fs::write(&uniform, own_amounts(2.0, 2.0).to_json_value().to_string()).unwrap();
