@@ -38,3 +38,24 @@ pub fn ring_signed_area(ring: &[Point]) -> f64 {
 pub fn polyline_length(points: &[Point]) -> f64 {
     points.windows(2).map(|w| dist(w[0], w[1])).sum()
 }
+
+/// `[x0, y0, x1, y1]` around `points`; of none, inverted (infinite the
+/// other way), so that it holds nothing and any union with it is the other.
+pub fn bounds<'a>(points: impl IntoIterator<Item = &'a Point>) -> [f64; 4] {
+    points.into_iter().fold(
+        [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        |b, p| {
+            [
+                b[0].min(p[0]),
+                b[1].min(p[1]),
+                b[2].max(p[0]),
+                b[3].max(p[1]),
+            ]
+        },
+    )
+}

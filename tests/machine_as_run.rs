@@ -95,85 +95,87 @@ fn check_of_an_exported_program_reports_the_exports_metrics_for_every_profile() 
     }
 }
 
-/// The report's speed profile is the as-run path's own pieces: the same
-/// `λ` bit for bit, one after another along the strokes; no piece is
-/// faster than the feed, and a valve's pump runs at its rate, `λ·v`, on
-/// every piece.
 /// The export's amount search takes each move's volume whole
 /// (`laid_mm3`); the path it keeps lays them piece by piece (`as_run`).
 /// They must agree, in total and move by move, or the search would aim
 /// at an amount the program does not lay.
 #[test]
 fn the_volumes_taken_whole_are_the_as_run_paths_volumes() {
+    each_export(|name, what, p, amount, _, canon, piece_mm| {
+        let (run, by_move) = as_run_by_move(canon, p, piece_mm).unwrap();
+        let (total, whole) = laid_mm3(canon, p, true).unwrap();
+        assert!(
+            (total - run.total_mm3()).abs() <= 1e-12 * total,
+            "{name}, {what}: {total} against {} mm³",
+            run.total_mm3()
+        );
+        assert_eq!(whole.len(), by_move.len(), "{name}, {what}");
+        for (i, (a, b)) in whole.iter().zip(&by_move).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-12 * total,
+                "{name}, {what}, move {i}: {a} against {b} mm³"
+            );
+        }
+        // The export aims within its amount check.
+        assert!(
+            (total - amount).abs() <= 1e-3 * amount,
+            "{name}, {what}: {total} mm³ for {amount}"
+        );
+        assert!(laid_mm3(canon, p, false).unwrap().1.is_empty());
+    });
+}
+
+/// Every shipped profile's export of every case: `f(profile name, case,
+/// profile, amount, export, its canonical moves, piece length)`.
+fn each_export(mut f: impl FnMut(&str, &str, &Profile, f64, &ExportOutcome, &[Canon], f64)) {
     let piece_mm = product("sample pad").domain.cell / 4.0;
     for name in SHIPPED {
         let p = profile(name);
         for (what, path, amount, round) in cases() {
             let out = export_ok(&p, &path, amount, round, what);
             let canon: Vec<Canon> = out.moves.iter().map(|m| m.canon.clone()).collect();
-            let (run, by_move) = as_run_by_move(&canon, &p, piece_mm).unwrap();
-            let (total, whole) = laid_mm3(&canon, &p, true).unwrap();
-            assert!(
-                (total - run.total_mm3()).abs() <= 1e-12 * total,
-                "{name}, {what}: {total} against {} mm³",
-                run.total_mm3()
-            );
-            assert_eq!(whole.len(), by_move.len(), "{name}, {what}");
-            for (i, (a, b)) in whole.iter().zip(&by_move).enumerate() {
-                assert!(
-                    (a - b).abs() <= 1e-12 * total,
-                    "{name}, {what}, move {i}: {a} against {b} mm³"
-                );
-            }
-            // The export aims within its amount check.
-            assert!(
-                (total - amount).abs() <= 1e-3 * amount,
-                "{name}, {what}: {total} mm³ for {amount}"
-            );
-            assert!(laid_mm3(&canon, &p, false).unwrap().1.is_empty());
+            f(name, what, &p, amount, &out, &canon, piece_mm);
         }
     }
 }
 
+/// The report's speed profile is the as-run path's own pieces: the same
+/// `λ` bit for bit, one after another along the strokes; no piece is
+/// faster than the feed, and a valve's pump runs at its rate, `λ·v`, on
+/// every piece.
 #[test]
 fn the_speed_profile_is_the_as_run_paths_pieces_with_their_planned_speeds() {
-    let piece_mm = product("sample pad").domain.cell / 4.0;
-    for name in SHIPPED {
-        let p = profile(name);
-        for (what, path, amount, round) in cases() {
-            let out = export_ok(&p, &path, amount, round, what);
-            let canon: Vec<Canon> = out.moves.iter().map(|m| m.canon.clone()).collect();
-            let samples = speed_profile(&canon, &p, piece_mm).unwrap();
-            let lambdas = out.run_path.lambda_mm3_per_mm.clone().unwrap();
-            let sampled: Vec<f64> = samples.iter().map(|s| s.lambda_mm3_per_mm).collect();
-            assert_eq!(sampled, lambdas.concat(), "{name}, {what}");
-            let strokes = samples.last().map_or(0, |s| s.stroke + 1);
-            assert_eq!(strokes, out.run_path.strokes.len(), "{name}, {what}");
-            let mut along = 0.0;
-            for s in &samples {
-                assert_eq!(s.start_mm, along, "{name}, {what}");
-                along += s.length_mm;
-            }
-            let length = out.run_path.length_mm();
-            assert!((along - length).abs() <= 1e-9 * length, "{name}, {what}");
-            let feed = out.report.feed;
-            for s in &samples {
-                let v = s.speed_mm_per_s;
+    each_export(|name, what, p, _, out, canon, piece_mm| {
+        let samples = speed_profile(canon, p, piece_mm).unwrap();
+        let lambdas = out.run_path.lambda_mm3_per_mm.clone().unwrap();
+        let sampled: Vec<f64> = samples.iter().map(|s| s.lambda_mm3_per_mm).collect();
+        assert_eq!(sampled, lambdas.concat(), "{name}, {what}");
+        let strokes = samples.last().map_or(0, |s| s.stroke + 1);
+        assert_eq!(strokes, out.run_path.strokes.len(), "{name}, {what}");
+        let mut along = 0.0;
+        for s in &samples {
+            assert_eq!(s.start_mm, along, "{name}, {what}");
+            along += s.length_mm;
+        }
+        let length = out.run_path.length_mm();
+        assert!((along - length).abs() <= 1e-9 * length, "{name}, {what}");
+        let feed = out.report.feed;
+        for s in &samples {
+            let v = s.speed_mm_per_s;
+            assert!(
+                v > 0.0 && v <= feed.speed_mm_per_s * (1.0 + 1e-9),
+                "{name}, {what}: {v} mm/s at a feed of {} mm/s",
+                feed.speed_mm_per_s
+            );
+            if p.dispenser.kind == Kind::Valve {
+                let rate = s.lambda_mm3_per_mm * v;
                 assert!(
-                    v > 0.0 && v <= feed.speed_mm_per_s * (1.0 + 1e-9),
-                    "{name}, {what}: {v} mm/s at a feed of {} mm/s",
-                    feed.speed_mm_per_s
+                    (rate - feed.pump_rate_mm3_per_s).abs() <= 1e-9 * rate,
+                    "{name}, {what}: λ·v = {rate} mm³/s"
                 );
-                if p.dispenser.kind == Kind::Valve {
-                    let rate = s.lambda_mm3_per_mm * v;
-                    assert!(
-                        (rate - feed.pump_rate_mm3_per_s).abs() <= 1e-9 * rate,
-                        "{name}, {what}: λ·v = {rate} mm³/s"
-                    );
-                }
             }
         }
-    }
+    });
 }
 
 fn rs274_or_skip() -> bool {

@@ -234,11 +234,15 @@ pub fn run(args: Args) -> Result<Outcome> {
     let started = Instant::now();
     let optimized = std::thread::scope(|scope| {
         let work = scope.spawn(|| {
+            let searched = match (groups, from.as_deref()) {
+                (_, Some(strokes)) => Searched::From(strokes),
+                (Some(groups), None) => Searched::Groups(groups),
+                (None, None) => Searched::AsGiven,
+            };
             optimize_product(
                 &product,
                 &model,
-                groups,
-                from.as_deref(),
+                searched,
                 &config,
                 threads,
                 &progress,
@@ -356,24 +360,37 @@ pub fn run(args: Args) -> Result<Outcome> {
     })
 }
 
+/// What the runs search: one stroke per group of separate pads, the
+/// strokes of `--from`, or the product as it is (one stroke over the
+/// domain, or its `[[split]]` sub-areas).
+#[derive(Clone, Copy)]
+enum Searched<'a> {
+    Groups(&'a [CoolingGroup]),
+    From(&'a [Vec<Point>]),
+    AsGiven,
+}
+
 /// `model` is the whole product's (built once, for its warnings and the
 /// runs); a split product's sub-areas and the groups build their own.
 fn optimize_product(
     product: &Product,
     model: &Model,
-    groups: Option<&[CoolingGroup]>,
-    from: Option<&[Vec<Point>]>,
+    searched: Searched,
     config: &RunsConfig,
     threads: Option<usize>,
     progress: &Progress,
     machine: Option<(&Profile, MachineLimits)>,
 ) -> Result<Optimized> {
     let options = model.options;
-    if let Some(groups) = groups {
-        return Ok(Optimized::Split(Box::new(optimize_groups(
-            product, groups, options, config, threads, progress, machine,
-        )?)));
-    }
+    let from = match searched {
+        Searched::Groups(groups) => {
+            return Ok(Optimized::Split(Box::new(optimize_groups(
+                product, groups, options, config, threads, progress, machine,
+            )?)));
+        }
+        Searched::From(strokes) => Some(strokes),
+        Searched::AsGiven => None,
+    };
     if product.splits.is_empty() {
         let aware = machine.map(|(profile, limits)| {
             MachineAware::new(product, profile, model.default_amount_mm3, limits)

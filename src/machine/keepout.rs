@@ -9,7 +9,7 @@ use super::geometry::motion_points;
 use super::plan::walk;
 use super::profile::Profile;
 use crate::gcode::canon::Canon;
-use crate::geom::Point;
+use crate::geom::{Point, bounds};
 use crate::product::Product;
 use geo::TriangulateEarcut;
 use parry2d_f64::math::{Pose, Vector};
@@ -91,27 +91,6 @@ fn ring_edges<'a>(rings: impl Iterator<Item = &'a [Point]>) -> Vec<[Point; 2]> {
     rings
         .flat_map(|r| (0..r.len()).map(move |i| [r[i], r[(i + 1) % r.len()]]))
         .collect()
-}
-
-/// The box `[x0, y0, x1, y1]` around `points` (empty: inverted, so that
-/// every distance to it is infinite).
-fn bounds<'a>(points: impl IntoIterator<Item = &'a Point>) -> [f64; 4] {
-    points.into_iter().fold(
-        [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ],
-        |b, p| {
-            [
-                b[0].min(p[0]),
-                b[1].min(p[1]),
-                b[2].max(p[0]),
-                b[3].max(p[1]),
-            ]
-        },
-    )
 }
 
 /// The product's taboo zones placed on the machine by the fixture.

@@ -101,22 +101,7 @@ impl Region {
 }
 
 pub(super) fn ring_bounds(ring: &[Point]) -> [f64; 4] {
-    ring.iter().fold(
-        [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ],
-        |b, p| {
-            [
-                b[0].min(p[0]),
-                b[1].min(p[1]),
-                b[2].max(p[0]),
-                b[3].max(p[1]),
-            ]
-        },
-    )
+    crate::geom::bounds(ring)
 }
 
 fn to_line_string(ring: &[Point]) -> LineString<f64> {
