@@ -186,17 +186,11 @@ impl SearchSpace {
     /// included and skipped), clamped to the window.
     pub fn encode(&self, points: &[Point]) -> Vec<f64> {
         debug_assert_eq!(points.len(), self.segments + 1);
-        let [x0, y0, x1, y1] = self.window;
         let first = usize::from(self.start.is_some());
         let last = points.len() - usize::from(self.end.is_some());
         points[first..last]
             .iter()
-            .flat_map(|p| {
-                [
-                    ((p[0] - x0) / (x1 - x0)).clamp(0.0, 1.0),
-                    ((p[1] - y0) / (y1 - y0)).clamp(0.0, 1.0),
-                ]
-            })
+            .flat_map(|&p| self.normalised(p))
             .collect()
     }
 
@@ -205,17 +199,20 @@ impl SearchSpace {
     pub fn encode_strokes(&self, strokes: &[Vec<Point>]) -> Vec<f64> {
         debug_assert_eq!(strokes.len(), 1 + self.more.len());
         let mut x = self.encode(&strokes[0]);
-        let [x0, y0, x1, y1] = self.window;
         for (stroke, k) in strokes[1..].iter().zip(&self.more) {
             debug_assert_eq!(stroke.len(), k + 1);
-            x.extend(stroke.iter().flat_map(|p| {
-                [
-                    ((p[0] - x0) / (x1 - x0)).clamp(0.0, 1.0),
-                    ((p[1] - y0) / (y1 - y0)).clamp(0.0, 1.0),
-                ]
-            }));
+            x.extend(stroke.iter().flat_map(|&p| self.normalised(p)));
         }
         x
+    }
+
+    /// `p` in window units, clamped to the window.
+    fn normalised(&self, p: Point) -> [f64; 2] {
+        let [x0, y0, x1, y1] = self.window;
+        [
+            ((p[0] - x0) / (x1 - x0)).clamp(0.0, 1.0),
+            ((p[1] - y0) / (y1 - y0)).clamp(0.0, 1.0),
+        ]
     }
 
     /// The candidate as a path with the default amount: one stroke, or
