@@ -15,7 +15,7 @@
 //! a candidate on the three profiles measured before and after in one run
 //! (linuxcnc-analog, linuxcnc-gantry, marlin-syringe), and the whole from
 //! 1.30–1.46× the plain evaluation to 0.97–1.25×. On all nine shipped
-//! profiles the planning is 89–162 µs (0.07–0.19× the plain evaluation) and
+//! profiles the planning is 89–162 µs (0.09–0.19× the plain evaluation) and
 //! the whole 1.01–1.27×, except grbl-laser-pump (1.41× and 1.34×): there
 //! the model itself works harder, since the as-run path (rounded corners,
 //! a constant bead) seals voids that the polyline does not, and the plain
