@@ -3,8 +3,10 @@
 //! given path is scored first so that no run ends worse, and bad starts
 //! are refused with what was wrong and where.
 
+mod common;
+use common::{read_json, timplan};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use timplan::model::{Model, ModelOptions};
 use timplan::path::Path as TimPath;
 use timplan::product::Product;
@@ -24,13 +26,6 @@ outer = [[3.0, 3.0], [17.0, 3.0], [17.0, 13.0], [3.0, 13.0]]
 
 /// Two crossing strokes, corner to corner: an expert's X.
 const X: &str = r#"{"strokes": [[[4.5, 4.5], [15.5, 11.5]], [[4.5, 11.5], [15.5, 4.5]]]}"#;
-
-fn timplan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_timplan"))
-        .args(args)
-        .output()
-        .expect("run timplan")
-}
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
@@ -74,10 +69,6 @@ fn run_from_with(
     ];
     args.extend_from_slice(extra);
     timplan(&args)
-}
-
-fn read_json(file: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap()
 }
 
 /// Each run's best objective, from runs.csv.
