@@ -234,12 +234,8 @@ pub fn run_one(
     };
     let budget = config.evaluations;
     let coarse_segments = segments.div_ceil(2);
-    let given = match (config.strategy, problem.from) {
-        (Strategy::FromPath { sigma0 }, Some(from)) => Some((sigma0, from)),
-        _ => None,
-    };
-    let (history, restarts) = match config.strategy {
-        _ if let Some((sigma0, from)) = given => {
+    let (history, restarts) = match (config.strategy, problem.from) {
+        (Strategy::FromPath { sigma0 }, Some(from)) => {
             // The given strokes first, so that no run ends worse than them.
             let cut: Vec<Vec<_>> = from
                 .iter()
@@ -264,12 +260,15 @@ pub fn run_one(
             }
             (history, restarts)
         }
-        Strategy::CoarseToFine {
-            coarse_share,
-            refine_sigma,
-            start,
-            ..
-        } if coarse_segments < segments
+        (
+            Strategy::CoarseToFine {
+                coarse_share,
+                refine_sigma,
+                start,
+                ..
+            },
+            _,
+        ) if coarse_segments < segments
             && (1..budget).contains(&((coarse_share * budget as f64) as usize)) =>
         {
             let coarse_budget = (coarse_share * budget as f64) as usize;
