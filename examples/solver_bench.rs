@@ -1,4 +1,4 @@
-//! The pressure solver comparison of issue 19 (`spec/hele-shaw.md`, rule 3:
+//! The pressure solver comparison of issue 19 (`docs/hele-shaw.md`, rule 3:
 //! "any solver will do"): the model's own Jacobi-preconditioned conjugate
 //! gradient on the padded grid's flat buffers, warm-started as the squeeze
 //! warm-starts it, against the sparse Cholesky factorizations of two

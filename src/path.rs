@@ -1,5 +1,5 @@
 //! Dispense paths: strokes (polylines laid with the nozzle on), their
-//! segments, optional per-segment amounts and dots (`spec/model.md §2`),
+//! segments, optional per-segment amounts and dots (`docs/model.md §2`),
 //! and the `path.json` file format.
 //!
 //! `path.json` is `{"strokes": [[[x, y], ...], ...]}` with optional
@@ -78,7 +78,7 @@ impl Path {
     }
 
     /// Whether the path lays nothing on the grid: its strokes have zero total
-    /// length and it has no dots (`spec/model.md §2`: then `V0 = 0` and all
+    /// length and it has no dots (`docs/model.md §2`: then `V0 = 0` and all
     /// of the amount is lost). The commands refuse such a path as input.
     pub fn lays_nothing(&self) -> bool {
         self.length_mm() == 0.0 && self.dots.is_empty()

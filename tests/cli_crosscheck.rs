@@ -1,4 +1,4 @@
-//! The Hele-Shaw model as a user runs it (`spec/hele-shaw.md`):
+//! The Hele-Shaw model as a user runs it (`docs/hele-shaw.md`):
 //! `evaluate --model hele-shaw --json` agrees with the fixtures, `bench`
 //! and `render` take `--model`, and `crosscheck` gives its verdict, JSON,
 //! exit code and picture.

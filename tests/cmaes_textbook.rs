@@ -1,4 +1,4 @@
-//! CMA-ES behaves as the textbook says (`spec/optimizer.md`, "CMA-ES"): the
+//! CMA-ES behaves as the textbook says (`docs/optimizer.md`, "CMA-ES"): the
 //! reference figures on sphere, ellipsoid and Rosenbrock, determinism,
 //! bounds, exact budgets, IPOP restarts, and configuration errors.
 

@@ -1,4 +1,4 @@
-//! The expert comparison protocol (`spec/optimizer.md`, "Expert
+//! The expert comparison protocol (`docs/optimizer.md`, "Expert
 //! comparison"): the knee rule, the bisection of the amount, unreachable
 //! targets, and that the result does not depend on the thread count.
 

@@ -1,4 +1,4 @@
-//! Products from DXF drawings (`spec/cad.md`), on drawings written by an
+//! Products from DXF drawings (`docs/cad.md`), on drawings written by an
 //! independent writer (ezdxf, `tests/data/drawings/make_drawings.py`).
 
 use std::path::{Path as FsPath, PathBuf};
@@ -334,7 +334,7 @@ fn a_cooling_region_sticking_out_of_the_domain_is_still_an_error() {
 mod written_back {
     //! A random product written as a DXF (by the `dxf` crate, ASCII or
     //! binary) and read back gives the same masks, to the clipping
-    //! tolerance of spec/model.md §1 (1e-9 per cell).
+    //! tolerance of docs/model.md §1 (1e-9 per cell).
     use super::*;
     use dxf::entities::{Circle, Entity, EntityType, Line, LwPolyline};
     use dxf::{LwPolylineVertex, Point as DxfPoint};

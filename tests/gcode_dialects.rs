@@ -1,5 +1,5 @@
 //! Each dialect's number rules and housekeeping codes, with programs
-//! written the way each controller's manual shows them (`spec/programs.md`,
+//! written the way each controller's manual shows them (`docs/programs.md`,
 //! Import, dialect rules).
 
 use timplan::gcode::canon::Canon;

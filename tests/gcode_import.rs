@@ -1,5 +1,5 @@
 //! Import: canonical moves into strokes, per-segment amounts and dots, under
-//! the timing rule of the dispenser codes (`spec/programs.md`, Import and
+//! the timing rule of the dispenser codes (`docs/programs.md`, Import and
 //! the M62 timing fact in Machine profiles).
 
 use timplan::gcode::import::import_program;

@@ -1,6 +1,6 @@
 //! The modal interpreter: what each supported word does to the canonical
 //! moves, the order of execution within a block, and what it refuses
-//! (`spec/programs.md`, Import).
+//! (`docs/programs.md`, Import).
 
 use timplan::gcode::canon::{Canon, Plane, SourcePos, Timing};
 use timplan::gcode::error::GcodeError;

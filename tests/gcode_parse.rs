@@ -1,5 +1,5 @@
 //! The parser reads RS-274 as controllers write it, and names what it
-//! refuses with line and column (`spec/programs.md`, Import).
+//! refuses with line and column (`docs/programs.md`, Import).
 
 use timplan::gcode::canon::SourcePos;
 use timplan::gcode::error::{Construct, ErrorKind, GcodeError};

@@ -1,4 +1,4 @@
-//! Round trip (`spec/programs.md`, Export step 7 and Import; issue 5): every
+//! Round trip (`docs/programs.md`, Export step 7 and Import; issue 5): every
 //! program that `export` writes reads back, under the same profile, as the
 //! strokes it was meant to lay. Property test over every shipped profile ×
 //! random paths (1–3 strokes of 2–8 points inside the cooling surface, clear
@@ -358,7 +358,7 @@ fn same_canonical_strokes(outcome: &ExportOutcome, read: &Import) -> Result<(), 
 }
 
 /// The as-run path read back from the program is the export's `run_path`:
-/// point for point, amount for amount, dot for dot (spec/programs.md,
+/// point for point, amount for amount, dot for dot (docs/programs.md,
 /// "Reading a program back"); and it lays the amount asked for.
 fn same_run_path(
     outcome: &ExportOutcome,

@@ -1,7 +1,7 @@
 //! Parity of `--model hele-shaw` with the independent implementation of
-//! `spec/hele-shaw.md`: every case in `../shared/fixtures-hs/` goes through
+//! `docs/hele-shaw.md`: every case in `tests/data/fixtures-hs/` goes through
 //! the product parser and the path reader and must agree with its
-//! `expected.json` to the tolerances of `spec/model.md` (metrics, terms,
+//! `expected.json` to the tolerances of `docs/model.md` (metrics, terms,
 //! every `M_comp` grid, sealed cells). The cases are discovered, not
 //! listed, so new ones are checked too.
 

@@ -1,4 +1,4 @@
-//! The Hele-Shaw model's physics as properties (`spec/hele-shaw.md`, and
+//! The Hele-Shaw model's physics as properties (`docs/hele-shaw.md`, and
 //! issue 19's "Tests"): volume is conserved, a dot spreads round, mirrored
 //! inputs give mirrored outputs, a closed ring seals a void, the
 //! discretisation converges, and on a straight bead it agrees with the
@@ -35,7 +35,7 @@ fn strokes() -> impl Strategy<Value = Vec<Vec<Point>>> {
 proptest! {
     #![proptest_config(config(16))]
 
-    /// `Σ V + lost in squeezing = Σ V0` at every checkpoint (spec/model.md
+    /// `Σ V + lost in squeezing = Σ V0` at every checkpoint (docs/model.md
     /// §3, which the Hele-Shaw routing keeps by the discrete divergence
     /// theorem), with tolerances on (two checkpoints) and paths that push
     /// paste off the grid.

@@ -1,4 +1,4 @@
-//! The program lays what the model predicts (`spec/programs.md`, "Dispenser
+//! The program lays what the model predicts (`docs/programs.md`, "Dispenser
 //! kinds and the as-run path"): for every shipped profile and three paths,
 //! `check` on the program `export` wrote reports the same model metrics, the
 //! amount read back from the program is the amount asked for, and LinuxCNC's

@@ -1,4 +1,4 @@
-//! Export (`spec/programs.md`, Export): each check refuses what it must,
+//! Export (`docs/programs.md`, Export): each check refuses what it must,
 //! naming the place and the numbers, and then no file is written; programs
 //! read back as exactly the moves intended.
 

@@ -1,4 +1,4 @@
-//! Per-stroke feeds (`spec/programs.md`, Dispenser kinds: per-stroke
+//! Per-stroke feeds (`docs/programs.md`, Dispenser kinds: per-stroke
 //! amounts): a path whose strokes carry amounts of their own (the joined
 //! path of a product with separate cooling groups) runs each stroke at the
 //! feed that lays its share, with its corners judged and rounded at that

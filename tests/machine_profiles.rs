@@ -1,4 +1,4 @@
-//! Machine profiles (`spec/programs.md`, "Machine profiles"): the shipped
+//! Machine profiles (`docs/programs.md`, "Machine profiles"): the shipped
 //! ones load with their templates; a missing or contradictory field is
 //! refused with its name and its line; `--machine` takes a name or a path.
 

@@ -1,10 +1,10 @@
 //! Grid masks against the independent implementation's fixtures
-//! (`shared/fixtures/*/expected.json`, `spec/model.md §1`): `M_cool` and
+//! (`tests/data/fixtures/*/expected.json`, `docs/model.md §1`): `M_cool` and
 //! `M_tab` to 1e-9 relative per cell, and the grid's size and cell.
 //!
 //! Every fixture folder present is checked, including ones added later.
-//! The folder is `../shared/fixtures` beside the repository (CI), or the
-//! one named by `TIMPLAN_FIXTURES`.
+//! The folder is the vendored `tests/data/fixtures`, or the one named by
+//! `TIMPLAN_FIXTURES`.
 
 use std::path::PathBuf;
 
@@ -14,7 +14,7 @@ use timplan::product::{Masks, Product};
 fn fixtures_dir() -> PathBuf {
     match std::env::var_os("TIMPLAN_FIXTURES") {
         Some(dir) => PathBuf::from(dir),
-        None => PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures")),
+        None => PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/fixtures")),
     }
 }
 

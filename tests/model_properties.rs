@@ -1,4 +1,4 @@
-//! The process model's physics as properties (`spec/model.md` §2–§3 and the
+//! The process model's physics as properties (`docs/model.md` §2–§3 and the
 //! issue "The process model", section "Must show"): volume is conserved,
 //! beads and dots spread to the areas that volume over gap gives, mirrored
 //! inputs give mirrored outputs, a closed ring traps air, and the

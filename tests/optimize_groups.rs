@@ -1,4 +1,4 @@
-//! Products with separate cooling regions (`spec/optimizer.md`, "Products
+//! Products with separate cooling regions (`docs/optimizer.md`, "Products
 //! with separate cooling regions"): one stroke per group, each optimized in
 //! its own window with its own amount, joined by travel with the nozzle
 //! off, the whole path evaluated on the whole product; `--strokes 1` and
@@ -278,7 +278,7 @@ fn the_command_line_writes_a_stroke_per_group_and_draws_the_travel_dashed() {
 
 #[test]
 fn with_a_machine_the_joined_path_lays_each_groups_amount_at_its_own_feed() {
-    // spec/programs.md, Dispenser kinds: the joined path carries each
+    // docs/programs.md, Dispenser kinds: the joined path carries each
     // group's amount per stroke, and the machine runs each stroke at the
     // feed that lays it (32 and 64 mm³ here), not one bead over both.
     let product = three_pads();

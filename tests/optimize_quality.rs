@@ -1,7 +1,7 @@
 //! The issue's quality figure against the paper's own stack: on the
 //! serpentine fixture's product, Optuna's CmaEsSampler (8 runs × 1 000
 //! evaluations, `K = 5 + (i mod 6)`) reaches a median of the runs' best
-//! objectives of 0.0667 on model version 2 (`../shared/fixtures/README.md`, "Optimizer
+//! objectives of 0.0667 on model version 2 (`tests/data/fixtures/README.md`, "Optimizer
 //! anchor"); ours, with the same budget and the default settings, must be
 //! at least as low.
 //!

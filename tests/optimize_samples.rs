@@ -1,6 +1,6 @@
 //! Every shipped sample product (`samples/*.toml`), optimized with the
 //! defaults of `timplan optimize` (16 runs × 1 000 evaluations, K = 5..10,
-//! seed 0), gives a converged path (`spec/model.md §5`: coverage ≥ 0.80,
+//! seed 0), gives a converged path (`docs/model.md §5`: coverage ≥ 0.80,
 //! taboo ≤ 0.01, voids ≤ 0.05); the split sample's path is one stroke
 //! through its stitch point, the two-pad sample's one stroke per pad.
 //!

@@ -1,4 +1,4 @@
-//! Split products (`spec/optimizer.md`, "Split products"): each sub-area
+//! Split products (`docs/optimizer.md`, "Split products"): each sub-area
 //! optimized on its own with its fixed points kept, the sub-paths joined
 //! into one stroke through the stitch point, and the joined path evaluated
 //! on the whole product with the whole product's amount.

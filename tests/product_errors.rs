@@ -1,6 +1,6 @@
 //! Bad product files are refused with a message that names the file, the
 //! place (line:column), the region or field, and what is wrong
-//! (`spec/model.md §1`; split tables: `spec/optimizer.md`, "Split
+//! (`docs/model.md §1`; split tables: `docs/optimizer.md`, "Split
 //! products"). One file per rule in `tests/data/bad-products/`, each
 //! opening with a comment that says why it is bad.
 
@@ -263,7 +263,7 @@ fn circle_past_the_domain_corner_is_refused() {
 
 #[test]
 fn taboo_circle_past_the_domain_corner_is_clipped_and_said() {
-    // spec/cad.md: a screw's clear zone at the part's edge is clipped, not
+    // docs/cad.md: a screw's clear zone at the part's edge is clipped, not
     // refused; a quarter of it stays, and the note says how much went.
     let text = "name = \"p\"\n[domain]\nwidth = 40.0\nheight = 30.0\ncell = 0.8\n\
                 [process]\ngap = 0.5\nbead_width = 2.0\n\

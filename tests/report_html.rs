@@ -201,7 +201,7 @@ fn the_same_page_gives_the_same_bytes() {
 fn the_page_names_its_model_version_and_the_paste_lost_off_the_grid() {
     let small = SmallScene::new();
     let html = report_html(&page(&small, true)).unwrap();
-    assert!(html.contains("Model: spec/model.md, version 7."), "footer");
+    assert!(html.contains("Model: docs/model.md, version 7."), "footer");
     let elements = parse(&html).unwrap();
     let cells: Vec<&str> = elements
         .iter()

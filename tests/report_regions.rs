@@ -1,5 +1,5 @@
 //! Coverage per named cooling region in the pictures and the report page
-//! (`spec/cad.md`, "Reporting"): the panel that marks each region's cells
+//! (`docs/cad.md`, "Reporting"): the panel that marks each region's cells
 //! left dry, labelled by name, and the report's table.
 
 mod report_support;

@@ -1,4 +1,4 @@
-//! Study grid files (`spec/optimizer.md`, "Study"): the shipped grids read
+//! Study grid files (`docs/optimizer.md`, "Study"): the shipped grids read
 //! as the paper's table says, and a bad grid is refused at its line and
 //! column with what would be accepted.
 
@@ -33,8 +33,8 @@ fn the_paper_grid_holds_the_56_rows_of_the_appendix_table() {
         StudyGrid::load(&std::path::Path::new(dir).join("samples/study-paper.toml")).unwrap();
     assert_eq!((grid.runs, grid.evals), (100, 1000));
     assert_eq!(grid.segments.to_string(), "5..10");
-    // The appendix table, beside the fixtures (`../shared/spec/`).
-    let table = common::fixtures_dir().join("../spec/study-paper.csv");
+    // The paper's appendix table, vendored (`tests/data/README.md`).
+    let table = common::data_dir().join("study-paper.csv");
     let csv =
         std::fs::read_to_string(&table).unwrap_or_else(|e| panic!("{}: {e}", table.display()));
     let rows: Vec<Vec<&str>> = csv

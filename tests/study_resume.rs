@@ -1,4 +1,4 @@
-//! Resuming a stopped study (`spec/optimizer.md`, "Study"): stopped with
+//! Resuming a stopped study (`docs/optimizer.md`, "Study"): stopped with
 //! SIGINT or SIGKILL part-way, or left with a half-written last line, and
 //! started again with the same arguments, it ends with the same files as a
 //! study that was never stopped.

@@ -1,4 +1,4 @@
-//! Sharding a study (`spec/optimizer.md`, "Study"): shards merge into
+//! Sharding a study (`docs/optimizer.md`, "Study"): shards merge into
 //! exactly what one machine writes, and a merge refuses runs missing, runs
 //! given twice and shards of different studies.
 

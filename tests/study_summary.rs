@@ -1,4 +1,4 @@
-//! The study's figures (`spec/optimizer.md`, "Study"): mean coverage,
+//! The study's figures (`docs/optimizer.md`, "Study"): mean coverage,
 //! convergence ratio and their average per configuration, written with
 //! Rust's shortest round-trip numbers, best rows marked.
 

@@ -1,5 +1,5 @@
 //! `timplan bench-import [--lines N] [--blocks N] [--machine M] [--json]`:
-//! the time to read programs back (`spec/programs.md`, Import; issue 16: a
+//! the time to read programs back (`docs/programs.md`, Import; issue 16: a
 //! 1-million-line program in under 2 s, an O-word loop that executes
 //! 1 million blocks in under 3 s). Two programs are typed out in memory for
 //! the profile: a plain one of N `G1` lines (a fine serpentine, dispenser

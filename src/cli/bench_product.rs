@@ -1,5 +1,5 @@
 //! `timplan bench-product [PRODUCT] [--outline-vertices N] [--json]`: the
-//! time to load a product and build its masks (`spec/cad.md`: a
+//! time to load a product and build its masks (`docs/cad.md`: a
 //! 100 000-vertex outline loads in under 1 s). Without PRODUCT, a wavy
 //! cooling outline of N vertices (with a hole and four screw zones) is
 //! typed out as product.toml text and loaded from it.

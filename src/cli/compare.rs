@@ -1,6 +1,6 @@
 //! `timplan compare PRODUCT --expert PATH_OR_PROGRAM --optimized PATH_OR_PROGRAM
 //! [--coverage C] [--machine PROFILE] [--json | --markdown] [-o FILE.svg]`:
-//! the paper's Table 4 (`spec/optimizer.md`, "Expert comparison"). Both
+//! the paper's Table 4 (`docs/optimizer.md`, "Expert comparison"). Both
 //! paths get the amount that reaches the same coverage; the table shows the
 //! overflow ratio there, the path's size and, with a profile, cycle time.
 

@@ -1,5 +1,5 @@
 //! `timplan crosscheck PRODUCT PATH_OR_PROGRAM [--machine M] [-o FILE.svg]
-//! [--json]`: the path under both models (`spec/hele-shaw.md`), so that a
+//! [--json]`: the path under both models (`docs/hele-shaw.md`), so that a
 //! path is checked against squeeze-flow physics before it goes to a line.
 //! With `--machine` the path is the program as the machine runs it. Exits 1
 //! when the models differ.

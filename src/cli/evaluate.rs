@@ -234,7 +234,7 @@ fn run_batch(args: &Args) -> Result<Outcome> {
 }
 
 /// `regions: [{name, coverage, area_mm2, uncovered_cells, uncovered_mm2}]`
-/// (`spec/cad.md`, "Reporting"): coverage per cooling region at the widest
+/// (`docs/cad.md`, "Reporting"): coverage per cooling region at the widest
 /// gap; `uncovered_cells` counts the region's cells left dry, `uncovered_mm2`
 /// is the region's area in them.
 pub fn regions_json(regions: &[RegionCoverage]) -> serde_json::Value {

@@ -1,6 +1,6 @@
 //! `timplan export PRODUCT PATH --machine M [-o FILE] [--force]
 //! [--round-corners] [--json]` and `timplan check PRODUCT PATH_OR_PROGRAM
-//! --machine M [--json]` (`spec/programs.md`): the program is written only
+//! --machine M [--json]` (`docs/programs.md`): the program is written only
 //! when every check passes; `check` prints the same report and writes
 //! nothing.
 

@@ -1,9 +1,9 @@
 //! `timplan import PROGRAM --machine PROFILE [-o path.json] [--force]`: a
-//! program back to a path (`spec/programs.md`, Import): strokes in product
+//! program back to a path (`docs/programs.md`, Import): strokes in product
 //! coordinates, the program's own amount per segment and its dots.
 //!
 //! `timplan import DRAWING.dxf --layer PATH [--dots LAYER --dot-volume MM3]
-//! [--order drawing|nearest]`: an expert path drawn in CAD (`spec/cad.md`,
+//! [--order drawing|nearest]`: an expert path drawn in CAD (`docs/cad.md`,
 //! "Expert paths from a drawing").
 
 use super::{Outcome, inputs};

@@ -39,7 +39,7 @@ pub fn print_warnings(file: &FsPath, model: &timplan::model::Model) {
     }
 }
 
-/// Reads a product; what its loading assumed or adjusted (`spec/cad.md`:
+/// Reads a product; what its loading assumed or adjusted (`docs/cad.md`:
 /// units, clipped taboo zones, ignored drawing entities) goes to stderr.
 pub fn product(file: &FsPath) -> Result<Product> {
     let (product, notes) = Product::load_with_notes(file)?;
@@ -65,7 +65,7 @@ pub fn path(file: &FsPath) -> Result<Path> {
     lays_something(file, Path::load(file)?)
 }
 
-/// Refuses a path that lays nothing (`spec/model.md §2`): it is bad input,
+/// Refuses a path that lays nothing (`docs/model.md §2`): it is bad input,
 /// not a perfect or a terrible score.
 fn lays_something(file: &FsPath, path: Path) -> Result<Path> {
     if path.lays_nothing() {

@@ -32,7 +32,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Metrics and objective terms of one path on a product (spec/model.md); PATH `-` evaluates one path.json per line of stdin, one JSON line out each.
+    /// Metrics and objective terms of one path on a product (docs/model.md); PATH `-` evaluates one path.json per line of stdin, one JSON line out each.
     Evaluate(evaluate::Args),
     /// The program for a machine, written only when every check passes.
     Export(export::ExportArgs),
@@ -44,13 +44,13 @@ enum Command {
     Render(render::Args),
     /// Microseconds per objective evaluation, one thread.
     Bench(bench::Args),
-    /// Optimize a dispense path with independent CMA-ES runs (spec/optimizer.md).
+    /// Optimize a dispense path with independent CMA-ES runs (docs/optimizer.md).
     Optimize(optimize::Args),
     /// An expert path against an optimized one at equal coverage (the paper's Table 4).
     Compare(compare::Args),
-    /// The path under both models, heuristic and Hele-Shaw (spec/hele-shaw.md).
+    /// The path under both models, heuristic and Hele-Shaw (docs/hele-shaw.md).
     Crosscheck(crosscheck::Args),
-    /// The appendix hyper-parameter study, shardable (spec/optimizer.md, "Study").
+    /// The appendix hyper-parameter study, shardable (docs/optimizer.md, "Study").
     Study(study::Args),
     /// The shards' study folders as one study.
     StudyMerge(study::MergeArgs),

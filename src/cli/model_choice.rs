@@ -1,14 +1,14 @@
 //! `--model heuristic|hele-shaw`: which squeeze a model command runs
-//! (`spec/model.md §3`, or the cross-check of `spec/hele-shaw.md`).
+//! (`docs/model.md §3`, or the cross-check of `docs/hele-shaw.md`).
 
 use timplan::model::{ModelOptions, Routing};
 
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum ModelChoice {
-    /// The process model of spec/model.md (what the optimizer searches with).
+    /// The process model of docs/model.md (what the optimizer searches with).
     #[default]
     Heuristic,
-    /// The Hele-Shaw cross-check of spec/hele-shaw.md (pressure-driven flow).
+    /// The Hele-Shaw cross-check of docs/hele-shaw.md (pressure-driven flow).
     HeleShaw,
 }
 

@@ -72,8 +72,8 @@ pub fn scene<'a>(
 }
 
 /// Coverage per cooling region of the evaluation in `ws`, at the widest
-/// checkpoint, where `spec/model.md §5` reads the total coverage
-/// (`spec/cad.md`, "Reporting").
+/// checkpoint, where `docs/model.md §5` reads the total coverage
+/// (`docs/cad.md`, "Reporting").
 pub fn region_cover(masks: &RegionMasks, ws: &Workspace) -> Vec<RegionCoverage> {
     masks.coverage(&ws.squeeze.checkpoints[0].m_comp)
 }

@@ -1,5 +1,5 @@
 //! `timplan product from-dxf DRAWING --cooling LAYER… [--taboo LAYER…]
-//! --gap MM --bead-width MM -o product.toml` (`spec/cad.md`, "Mapping
+//! --gap MM --bead-width MM -o product.toml` (`docs/cad.md`, "Mapping
 //! layers to regions"): a plain product file with the drawn regions typed
 //! out, checked by reading it back before it is written.
 

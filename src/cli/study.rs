@@ -1,6 +1,6 @@
 //! `timplan study PRODUCT --grid GRID [--runs R] [--evals N] [--shard i/n]
 //! [--out DIR] [--threads T] [--json]` and `timplan study-merge DIR...
-//! --out DIR [--json]`: the appendix study of `spec/optimizer.md`.
+//! --out DIR [--json]`: the appendix study of `docs/optimizer.md`.
 
 use super::{Outcome, inputs};
 use anyhow::{Context, Result};
@@ -158,7 +158,7 @@ fn earlier_results(out: &Path) -> Result<Option<String>> {
 }
 
 /// The figures, and each configuration's best run cross-checked against
-/// the Hele-Shaw model (`spec/hele-shaw.md`).
+/// the Hele-Shaw model (`docs/hele-shaw.md`).
 fn print_summaries(out: &Path, summaries: &[ConfigSummary]) {
     let mut table = Table::new(&[
         "config",

@@ -1,4 +1,4 @@
-//! Expert paths from a drawing (`spec/cad.md`, "Expert paths from a
+//! Expert paths from a drawing (`docs/cad.md`, "Expert paths from a
 //! drawing"): the paper took its expert paths "directly from the
 //! coordinates of the technical drawing"; here a layer's polylines, lines
 //! and arcs are the strokes and a dots layer's points the dots.

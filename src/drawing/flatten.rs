@@ -1,4 +1,4 @@
-//! Entities to plane shapes (`spec/cad.md`, "Reading"): polylines with
+//! Entities to plane shapes (`docs/cad.md`, "Reading"): polylines with
 //! bulges, lines, arcs, circles, ellipses, splines and points, through
 //! nested block inserts, in mm. Curves become polygons whose chord error
 //! (the largest distance between the curve and its chord) is at most the

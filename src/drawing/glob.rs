@@ -1,4 +1,4 @@
-//! Layer globs (`spec/cad.md`, "Mapping layers to regions"): layer names
+//! Layer globs (`docs/cad.md`, "Mapping layers to regions"): layer names
 //! compare case-insensitively, as CAD programs treat them; `*` matches any
 //! run of characters and `?` one character.
 

@@ -1,4 +1,4 @@
-//! CAD drawings (DXF) as regions and paths (`spec/cad.md`).
+//! CAD drawings (DXF) as regions and paths (`docs/cad.md`).
 //!
 //! Engineers have the part in CAD; this module reads the drawing through the
 //! `dxf` crate and turns the entities of chosen layers into plane shapes in

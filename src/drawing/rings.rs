@@ -1,4 +1,4 @@
-//! Chains and rings (`spec/cad.md`, "Reading"): open pieces (`LINE`,
+//! Chains and rings (`docs/cad.md`, "Reading"): open pieces (`LINE`,
 //! `ARC`, open polylines) whose ends meet within the join tolerance are
 //! joined, into rings for regions and into strokes for paths; rings of one
 //! layer nest by containment into outer rings and holes.

@@ -1,4 +1,4 @@
-//! `SPLINE` entities (`spec/cad.md`: "evaluated"): a NURBS curve by de
+//! `SPLINE` entities (`docs/cad.md`: "evaluated"): a NURBS curve by de
 //! Boor's algorithm in homogeneous coordinates, sampled per knot span
 //! until every chord is within the tolerance of the curve at its middle.
 

@@ -64,11 +64,11 @@ pub enum Canon {
     Stop,
     /// The dispenser's commanded setpoint (LinuxCNC `M68 E0 Q…`, grbl or
     /// Marlin `S…` with the on code): the profile's calibration turns it
-    /// into a rate (`spec/programs.md`, Dispenser kinds).
+    /// into a rate (`docs/programs.md`, Dispenser kinds).
     Setpoint { value: f64 },
     /// A valve's flow from now on, as a fraction of the profile's `rate`:
     /// a PWM on-code's duty (Marlin `M106 S128`) against the duty the
-    /// profile's own on-code commands (`spec/programs.md`, Import). Given
+    /// profile's own on-code commands (`docs/programs.md`, Import). Given
     /// only where it changes, so a program at the profile's own duty has none.
     Flow { fraction: f64 },
     /// Travel of the pump axis (Marlin `E`, a LinuxCNC `A` or `W`), in the

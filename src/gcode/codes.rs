@@ -1,6 +1,6 @@
 //! What each G and M code means to the importer: its modal group, its place
 //! in a block's order of execution, or the construct it is refused as
-//! (`spec/programs.md`, Import; LinuxCNC's "Order of Execution").
+//! (`docs/programs.md`, Import; LinuxCNC's "Order of Execution").
 
 use super::canon::Timing;
 use super::error::Construct;

@@ -1,4 +1,4 @@
-//! Work coordinates as LinuxCNC keeps them (`spec/programs.md`, Import):
+//! Work coordinates as LinuxCNC keeps them (`docs/programs.md`, Import):
 //! G54 … G59.3 select one of nine offsets held in parameters 5221…; G10 L2
 //! sets an offset, G10 L20 sets it so that the head stands at the given
 //! coordinates; G92 shifts every system so that it does, G92.1 clears that

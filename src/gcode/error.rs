@@ -1,6 +1,6 @@
 //! What can go wrong when a program is read: every error names the line and
 //! column (1-based, columns in characters) and, for the constructs the
-//! importer refuses, the construct by its name (`spec/programs.md`, Import:
+//! importer refuses, the construct by its name (`docs/programs.md`, Import:
 //! "an importer must never guess a path").
 
 use super::canon::SourcePos;
@@ -34,7 +34,7 @@ pub enum ErrorKind {
     Invalid(String),
 }
 
-/// The constructs the importer refuses by name (`spec/programs.md`, Import).
+/// The constructs the importer refuses by name (`docs/programs.md`, Import).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Construct {
     /// `o<name> call` of a subroutine that is not in the program (LinuxCNC

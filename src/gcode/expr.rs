@@ -1,5 +1,5 @@
 //! RS274NGC expressions as LinuxCNC reads and evaluates them
-//! (`spec/programs.md`, Import: "expressions `[…]` with every operator and
+//! (`docs/programs.md`, Import: "expressions `[…]` with every operator and
 //! function of the LinuxCNC manual").
 //!
 //! A value in a word is a number, `[expression]`, a parameter `#…`, a unary

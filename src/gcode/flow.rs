@@ -1,5 +1,5 @@
 //! Running a program: its lines in order, O-word control flow within the
-//! file (`spec/programs.md`, Import), and the limit on blocks executed.
+//! file (`docs/programs.md`, Import), and the limit on blocks executed.
 //!
 //! Lines are parsed when they run, not before: a loop re-reads its lines
 //! (parsing is cheap, and memory stays flat however long the program), a

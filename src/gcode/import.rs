@@ -1,5 +1,5 @@
 //! Canonical moves into what the model reads: strokes, their per-segment
-//! amounts, and dots (`spec/programs.md`, Import).
+//! amounts, and dots (`docs/programs.md`, Import).
 //!
 //! A **stroke** is a maximal run of XY feed moves with the dispenser on; it
 //! ends where the dispenser goes off, at a rapid that moves, at a stop, or at
@@ -137,7 +137,7 @@ pub fn dispensing_with_rapid(moves: &[Move], rapid_mm_per_min: f64) -> Dispensin
     let mut at = [0.0; 3];
     let mut stroke: Option<CanonStroke> = None;
     // A pump axis moving with the next motion lays material as an open
-    // dispenser does (spec/programs.md, Dispenser kinds: `axis`).
+    // dispenser does (docs/programs.md, Dispenser kinds: `axis`).
     let mut pump_moves = false;
     let mut flow = 1.0;
     fn finish(stroke: &mut Option<CanonStroke>, out: &mut Dispensing) {

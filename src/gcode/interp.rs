@@ -1,5 +1,5 @@
 //! The modal interpreter: blocks of words into canonical moves, as
-//! RS-274/NGC executes them (`spec/programs.md`, Import). Each block is
+//! RS-274/NGC executes them (`docs/programs.md`, Import). Each block is
 //! checked against the modal rules (one code per modal group, every word
 //! used), then executed in LinuxCNC's order: feed, S, T, outputs, tool
 //! change, spindle, coolant, user M codes, dwell, plane, units, cutter and

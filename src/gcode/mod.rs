@@ -2,7 +2,7 @@
 //! interpreter into canonical moves, and what those moves lay. It depends on
 //! nothing above it; the emitter, which renders a machine plan, lives in
 //! `machine::emit`. Importer and emitter meet in the canonical moves of
-//! `canon`, not in text (`spec/programs.md`).
+//! `canon`, not in text (`docs/programs.md`).
 //!
 //! Reading a program: `parse` (text → blocks of words, `expr` values and
 //! `oword` statements), `flow` (runs the lines, O-word control flow),

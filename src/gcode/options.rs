@@ -2,7 +2,7 @@
 //! effect, how dwells are written, what the pump delivers. A machine profile
 //! builds these from its own command strings (`ReadOptions::from_commands`),
 //! so that a program is read back under the profile that wrote it
-//! (`spec/programs.md`, Machine profiles and Import).
+//! (`docs/programs.md`, Machine profiles and Import).
 
 use super::canon::Timing;
 use super::parse::parse_line;
@@ -38,7 +38,7 @@ pub enum DwellWords {
 }
 
 /// How a number without a decimal point reads (Fanuc's "decimal point
-/// input" parameter; `spec/programs.md`, Import, dialect rules).
+/// input" parameter; `docs/programs.md`, Import, dialect rules).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DecimalInput {
     /// `X383` is 383 mm, like `X383.` (LinuxCNC, grbl, Marlin; Fanuc's
@@ -66,7 +66,7 @@ pub struct DialectRules {
 }
 
 /// An on-code whose S word is a PWM duty cycle: a valve on that output
-/// delivers that fraction of full flow (`spec/programs.md`, Import,
+/// delivers that fraction of full flow (`docs/programs.md`, Import,
 /// dialect rules). Marlin's `M106`: `S0`–`S255`, whole numbers (Marlin
 /// reads S as an unsigned integer), larger values held at 255, no S means
 /// 255, and `S0` switches the output off. LinuxCNC's `M3 S` is a spindle
@@ -171,7 +171,7 @@ pub struct ReadOptions {
     /// Units before the program sets any (controllers start in mm by default).
     pub default_units: Units,
     /// Largest distance (mm) between an arc and the chords it is cut into
-    /// when a `Path` is made (`spec/programs.md`: 0.01 mm by default).
+    /// when a `Path` is made (`docs/programs.md`: 0.01 mm by default).
     pub chord_tolerance_mm: f64,
     /// The machine's rapid speed (mm/min): a G0 with the dispenser on lays
     /// material as a feed move at this speed.

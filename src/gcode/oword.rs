@@ -1,4 +1,4 @@
-//! O-word statements as LinuxCNC writes them (`spec/programs.md`, Import:
+//! O-word statements as LinuxCNC writes them (`docs/programs.md`, Import:
 //! "`O` control flow … inside one file"): `o100 sub`, `o<name> call [1] [2]`,
 //! `o101 if [#1 GT 0]`, `o102 while […]`, `o103 repeat [5]`, `break`,
 //! `continue`, `return [v]`. This module reads one statement; `flow` runs

@@ -1,4 +1,4 @@
-//! RS274NGC parameters (`spec/programs.md`, Import): numbered `#1`–`#5602`,
+//! RS274NGC parameters (`docs/programs.md`, Import): numbered `#1`–`#5602`,
 //! named `#<x>` (local to the subroutine call that set it) and `#<_x>`
 //! (global). The persistent ones start as in a fresh LinuxCNC `.var` file:
 //! all zero but `#5220` = 1 (G54 selected). The predefined, read-only

@@ -1,5 +1,5 @@
 //! The G-code parser: one line of text into one block of words, each word
-//! and comment with its line and column (`spec/programs.md`, Import).
+//! and comment with its line and column (`docs/programs.md`, Import).
 //!
 //! It reads RS-274 as real controllers write it: `( )` and `;` comments (also
 //! between words), `N` line numbers (decimals too), either case, blanks

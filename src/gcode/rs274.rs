@@ -1,7 +1,7 @@
 //! LinuxCNC's own interpreter as the reference reader: runs `rs274 -g` on a
 //! program and reads its canonical output (`STRAIGHT_FEED(...)`,
 //! `ARC_FEED(...)`, ...) into the same canonical moves as ours
-//! (`shared/design.md`: its moves are what our importer must reproduce).
+//! (ARCHITECTURE.md, "Boundaries": its moves are what our importer must reproduce).
 //!
 //! rs274 prints positions and feeds in the program's units at the time
 //! (4 decimals) and follows `USE_LENGTH_UNITS`; this reader converts them to

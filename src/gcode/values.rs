@@ -1,4 +1,4 @@
-//! A block's values before it runs (`spec/programs.md`, Import): its
+//! A block's values before it runs (`docs/programs.md`, Import): its
 //! expressions evaluated left to right with the parameters as they were
 //! when the line was read, then its parameter settings applied in order
 //! (LinuxCNC: "parameter setting in a block taking effect after it"), then

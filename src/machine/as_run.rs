@@ -1,4 +1,4 @@
-//! The as-run path (`spec/programs.md`, "Dispenser kinds and the as-run
+//! The as-run path (`docs/programs.md`, "Dispenser kinds and the as-run
 //! path"): what the machine actually lays, in the model's own format, from
 //! the canonical moves of a program. Export calls it on the moves it means
 //! the text to make, `check` and `import` on the moves read back from the
@@ -74,7 +74,7 @@ pub fn as_run(moves: &[Canon], profile: &Profile, piece_mm: f64) -> Result<AsRun
 
 /// [`as_run`], and what each of `moves` lays (mm³, one entry per move):
 /// the export sums it per stroke to give each stroke its own amount
-/// (`spec/programs.md`, Dispenser kinds: per-stroke amounts).
+/// (`docs/programs.md`, Dispenser kinds: per-stroke amounts).
 pub fn as_run_by_move(
     moves: &[Canon],
     profile: &Profile,
@@ -165,7 +165,7 @@ fn lay_moves(
                     rate = Some(analog.rate(value));
                 }
             }
-            // A valve's PWM duty (spec/programs.md, Import: `M106 S128`).
+            // A valve's PWM duty (docs/programs.md, Import: `M106 S128`).
             Canon::Flow { fraction } => {
                 if d.kind == Kind::Valve {
                     rate = Some(d.rate_mm3_per_s * fraction);

@@ -1,5 +1,5 @@
 //! The checks of an export as report entries: what each one says when it
-//! passes, and how each violation reads (`spec/programs.md` steps 2–7).
+//! passes, and how each violation reads (`docs/programs.md` steps 2–7).
 
 use super::corners::{SlowCorner, UnroundedCorner};
 use super::envelope::EnvelopeViolation;
@@ -138,7 +138,7 @@ pub fn domain(overshoot: &[DomainOvershoot]) -> Check {
 /// amount check.
 pub const AMOUNT_TOLERANCE: f64 = 1e-3;
 
-/// The amount is what was asked (spec/programs.md, Dispenser kinds): bead
+/// The amount is what was asked (docs/programs.md, Dispenser kinds): bead
 /// plus dots within 0.1 % of it; where the strokes lay amounts of their
 /// own (`strokes`, else empty), each stroke's within 0.1 % of its share.
 pub fn amount(

@@ -1,4 +1,4 @@
-//! Corners (`spec/programs.md` step 3). A controller takes a corner at the
+//! Corners (`docs/programs.md` step 3). A controller takes a corner at the
 //! junction speed of the grbl/Marlin deviation model; with a constant pump
 //! rate a slower head lays more material there. Corners too slow for the
 //! profile are violations, or, with `--round-corners`, are replaced by
@@ -78,7 +78,7 @@ fn speed_of(speeds_mm_per_s: &[f64], s: usize) -> f64 {
 
 /// Every interior vertex of every stroke whose junction speed is below
 /// `min_ratio·v` (spec step 3), `v` the stroke's own feed speed
-/// (`speeds_mm_per_s`, one per stroke: spec/programs.md, Dispenser kinds,
+/// (`speeds_mm_per_s`, one per stroke: docs/programs.md, Dispenser kinds,
 /// per-stroke amounts). Vertices next to a zero-length segment have no
 /// angle; the segment check reports them.
 pub fn slow_corners(

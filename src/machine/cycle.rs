@@ -1,4 +1,4 @@
-//! Cycle time (`spec/programs.md` step 8), planned as a motion controller
+//! Cycle time (`docs/programs.md` step 8), planned as a motion controller
 //! does: consecutive feed moves blend through junction speeds from the
 //! deviation model (and arcs are held to the controller's arc-speed law,
 //! `sqrt(ratio·a·r)`), a backward and a
@@ -142,7 +142,7 @@ pub fn plan_speeds(moves: &[Canon], profile: &Profile) -> Vec<Option<Planned>> {
                 let r = dist(from, center);
                 let len = arc::plane_length(from, [to[0], to[1]], center, clockwise, turns)
                     .hypot(to[2] - at[2]);
-                // The controller's arc-speed law (spec/programs.md, safe start).
+                // The controller's arc-speed law (docs/programs.md, safe start).
                 let cruise = (feed_mm_per_min / 60.0).min((arc_a * r).sqrt());
                 if len > 1e-12 {
                     chain.push(Piece {

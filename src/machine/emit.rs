@@ -1,4 +1,4 @@
-//! The emitter (`spec/programs.md` step 6): renders a program plan through
+//! The emitter (`docs/programs.md` step 6): renders a program plan through
 //! the profile's minijinja template and, from the very same rounded numbers,
 //! the canonical moves the text is meant to produce. The self-check reads
 //! the text back and compares it with those moves, so a template that
@@ -83,7 +83,7 @@ struct StrokeCtx {
     /// The dispenser-on block with this stroke's setpoint where the on
     /// command carries it (grbl `M4 S…`).
     on: String,
-    /// This stroke's F (spec/programs.md, Dispenser kinds: each stroke's
+    /// This stroke's F (docs/programs.md, Dispenser kinds: each stroke's
     /// feed lays its own amount).
     feed: String,
     pre_flow: String,
@@ -256,7 +256,7 @@ fn build(
         (value, format!("{} {}{}", d.dwell, d.dwell_word, text))
     };
     let analog = d.analog.as_ref().filter(|_| d.kind == Kind::Analog);
-    // Each stroke's own feed, setpoint and pump words (spec/programs.md,
+    // Each stroke's own feed, setpoint and pump words (docs/programs.md,
     // Dispenser kinds: per-stroke amounts).
     let words: Vec<StrokeWords> = plan
         .feeds

@@ -1,4 +1,4 @@
-//! The work envelope (`spec/programs.md` step 4): every point the program
+//! The work envelope (`docs/programs.md` step 4): every point the program
 //! reaches, safe heights and the extents of arcs included, must lie inside
 //! the machine's travel.
 

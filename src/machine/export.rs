@@ -1,4 +1,4 @@
-//! The export pipeline (`spec/programs.md`, Export, steps 1–8): fixture
+//! The export pipeline (`docs/programs.md`, Export, steps 1–8): fixture
 //! transform, constant feed (one per stroke where the strokes carry
 //! amounts of their own: Dispenser kinds), corners (optionally rounded),
 //! segments,
@@ -26,7 +26,7 @@ use crate::path::Path;
 use crate::product::Product;
 
 /// Chords for the model: at most this far from the arcs they replace (the
-/// importer's default, `spec/programs.md`, Import).
+/// importer's default, `docs/programs.md`, Import).
 pub const CHORD_TOLERANCE_MM: f64 = 0.01;
 
 /// The program's first move, the lift to safe Z, starts from wherever the
@@ -97,7 +97,7 @@ pub fn write_program(
 /// this; the optimizer may score it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunPlan {
-    /// One per stroke (spec/programs.md, Dispenser kinds: per-stroke
+    /// One per stroke (docs/programs.md, Dispenser kinds: per-stroke
     /// amounts); all the same when one feed lays the whole path.
     pub feeds: Vec<Feed>,
     /// Each stroke's share of the amount and what its as-run path lays;
@@ -151,7 +151,7 @@ impl StrokeAmount {
 const SAME_SHARE: f64 = 1e-9;
 
 /// Each stroke's share of `amount_mm3` when the path carries amounts per
-/// stroke (spec/programs.md, Dispenser kinds: per-stroke amounts): `Σ λ_k
+/// stroke (docs/programs.md, Dispenser kinds: per-stroke amounts): `Σ λ_k
 /// ℓ_k` over the stroke's segments, scaled so that the strokes sum to the
 /// amount. `None` when one feed lays the path as before: one stroke, no
 /// `lambda_mm3_per_mm` (or one that does not fit the strokes, or lays
@@ -235,7 +235,7 @@ impl Shares {
 /// what was asked to what was laid, and converges in two or three.
 const AMOUNT_ITERATIONS: usize = 8;
 
-/// Plans how `profile` runs `path` laying `amount_mm3` (spec/programs.md,
+/// Plans how `profile` runs `path` laying `amount_mm3` (docs/programs.md,
 /// Dispenser kinds: bead plus dwell dots is the amount, so the dots come
 /// out of the bead): the bead `λ` is solved so that the as-run path lays
 /// the amount, corners are rounded on request at the feed found, and the
@@ -276,7 +276,7 @@ fn plan(
             "the path's strokes have no length ({length_mm} mm)"
         )));
     }
-    // spec/programs.md, Dispenser kinds: each stroke's amount is its share
+    // docs/programs.md, Dispenser kinds: each stroke's amount is its share
     // of the requested amount, and its own feed lays it.
     let (shares, lambdas) = match stroke_shares(path, amount_mm3)? {
         Some(targets) => {
@@ -703,7 +703,7 @@ impl<'a> Planner<'a> {
 
 /// Turns `path` into a program for `profile`, laying `amount_mm3` over it
 /// (the caller's amount; the model's default is `A_cool × design gap ×
-/// amount_factor`, spec/model.md §2), and checks it.
+/// amount_factor`, docs/model.md §2), and checks it.
 pub fn export(
     product: &Product,
     path: &Path,

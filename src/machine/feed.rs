@@ -1,4 +1,4 @@
-//! The constant feed (`spec/programs.md` step 2 and Dispenser kinds): the
+//! The constant feed (`docs/programs.md` step 2 and Dispenser kinds): the
 //! bead `λ` fixes it; one feed and one pump rate (or setpoint) serve the
 //! whole path, or each stroke of a path whose strokes lay amounts of their
 //! own (the export chooses one per stroke, `export::stroke_shares`).
@@ -38,7 +38,7 @@ pub struct Feed {
     pub limited_by: FeedLimit,
 }
 
-/// True when the strokes run at feeds of their own (spec/programs.md,
+/// True when the strokes run at feeds of their own (docs/programs.md,
 /// Dispenser kinds: per-stroke amounts), false when one feed runs them all.
 pub fn per_stroke(feeds: &[Feed]) -> bool {
     feeds.windows(2).any(|w| w[0] != w[1])
@@ -152,7 +152,7 @@ fn round_down(v: f64, decimals: usize) -> f64 {
     format!("{down:.decimals$}").parse().unwrap_or(down)
 }
 
-/// Chooses the feed for a bead of `lambda` mm³/mm (`spec/programs.md`,
+/// Chooses the feed for a bead of `lambda` mm³/mm (`docs/programs.md`,
 /// Dispenser kinds): a valve's feed follows from its rate, `v = rate/λ`;
 /// an analog or axis pump runs the head as fast as the machine and the
 /// rate window allow, `v = min(max_feed/60, rate_max/λ)`, and the pump at

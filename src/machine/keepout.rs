@@ -1,4 +1,4 @@
-//! Keep-out (`spec/programs.md` step 4) with parry: taboo zones are solid
+//! Keep-out (`docs/programs.md` step 4) with parry: taboo zones are solid
 //! shapes (an ear-cut triangulation, holes respected, because a closed
 //! boundary polyline is hollow and a move fully inside a zone would read as
 //! clear), and each move is a capsule around its path: the bead

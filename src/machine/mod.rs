@@ -1,4 +1,4 @@
-//! From a path to a machine program (`spec/programs.md`): machine profiles,
+//! From a path to a machine program (`docs/programs.md`): machine profiles,
 //! the constant feed, corner, segment, keep-out and envelope checks, cycle
 //! time, and the export pipeline that emits a program only when every check
 //! passes and the program reads back as intended.

@@ -1,5 +1,5 @@
 //! `L_machine`, the machine's term of the objective (issue 14; the formula
-//! is written out for `spec/optimizer.md` in the session note): 0 for a
+//! is written out for `docs/optimizer.md` in the session note): 0 for a
 //! path whose plan passes every export check the [`Measured`] lists decide,
 //! and otherwise the sum, over the violations, of how far each one lies
 //! past its limit:

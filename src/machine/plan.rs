@@ -18,7 +18,7 @@ pub struct ProgramPlan {
     pub notes: Vec<String>,
     /// Strokes in machine XY.
     pub strokes: Vec<RunStroke>,
-    /// One feed per stroke (`spec/programs.md`, Dispenser kinds: each
+    /// One feed per stroke (`docs/programs.md`, Dispenser kinds: each
     /// stroke's feed lays its own amount); all equal for a path without
     /// per-stroke amounts.
     pub feeds: Vec<Feed>,

@@ -1,4 +1,4 @@
-//! The profile checks that came with dispenser kinds (`spec/programs.md`,
+//! The profile checks that came with dispenser kinds (`docs/programs.md`,
 //! Dispenser kinds, and the refusals of issue 13): what each kind needs,
 //! values too large to be meant, and program numbers the controller cannot
 //! read. Each problem names the field, the value and what is accepted.
@@ -148,7 +148,7 @@ pub(super) fn program_numbers(p: &Profile, bad: &mut impl FnMut(&str, String)) {
     }
 }
 
-/// What each dispenser kind needs (`spec/programs.md`, Dispenser kinds).
+/// What each dispenser kind needs (`docs/programs.md`, Dispenser kinds).
 pub(super) fn kind_problems(p: &Profile, bad: &mut impl FnMut(&str, String)) {
     let d = &p.dispenser;
     match (d.kind, &d.analog, &d.axis) {

@@ -1,4 +1,4 @@
-//! Machine profiles (`spec/programs.md`, "Machine profiles"): everything that
+//! Machine profiles (`docs/programs.md`, "Machine profiles"): everything that
 //! differs between dispensing cells is data in a `machines/*.toml` file plus
 //! a template, never code. A profile is read strictly (unknown keys are
 //! refused) and validated as a whole: every missing or contradictory field is
@@ -162,7 +162,7 @@ pub enum DwellUnit {
     Ms,
 }
 
-/// What the program controls of the pump (`spec/programs.md`, Dispenser
+/// What the program controls of the pump (`docs/programs.md`, Dispenser
 /// kinds).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -1,4 +1,4 @@
-//! Checking an existing program (`spec/programs.md`: "`timplan check` prints
+//! Checking an existing program (`docs/programs.md`: "`timplan check` prints
 //! the same report for a path or for an existing program"). The program is
 //! read with the importer under the profile, and the checks that make sense
 //! for a program as written run on its own canonical moves: corners at its
@@ -235,7 +235,7 @@ pub fn check_program(
     Ok((report, as_run.path))
 }
 
-/// Reads a program under `profile` (`spec/programs.md`, "Reading a program
+/// Reads a program under `profile` (`docs/programs.md`, "Reading a program
 /// back"): its canonical moves, and the as-run path they lay, in product
 /// coordinates, cut into pieces of at most `piece_mm`. A program that makes
 /// no motion at all is refused.

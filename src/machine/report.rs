@@ -1,4 +1,4 @@
-//! The export report (`spec/programs.md` step 8): feed, pump rate, amounts,
+//! The export report (`docs/programs.md` step 8): feed, pump rate, amounts,
 //! cycle time and every check with what it found, as text for people and as
 //! JSON for scripts.
 
@@ -95,7 +95,7 @@ pub struct Amounts {
 }
 
 /// One stroke's feed and amount, when the strokes lay amounts of their own
-/// (spec/programs.md, Dispenser kinds: per-stroke amounts).
+/// (docs/programs.md, Dispenser kinds: per-stroke amounts).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StrokeFeed {
     pub stroke: usize,

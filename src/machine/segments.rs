@@ -1,5 +1,5 @@
 //! Checks on the shape of the path as run: segments too short for the
-//! controller (`spec/programs.md` step 3) and the stitch points of a split
+//! controller (`docs/programs.md` step 3) and the stitch points of a split
 //! product (step 5), which the joined path must pass through exactly, as one
 //! stroke.
 
@@ -68,7 +68,7 @@ pub fn short_segments(
 }
 
 /// The stitch points of a split product: sub-area `i`'s end where it is
-/// sub-area `i+1`'s start (`spec/optimizer.md`, "Split products").
+/// sub-area `i+1`'s start (`docs/optimizer.md`, "Split products").
 pub fn stitch_points(product: &Product) -> Vec<Point> {
     product
         .splits

@@ -1,4 +1,4 @@
-//! The self-check (`spec/programs.md` step 7): the emitted text is read
+//! The self-check (`docs/programs.md` step 7): the emitted text is read
 //! back with the project's own importer under the same profile, and its
 //! canonical moves must be the intended ones: lines by their end points,
 //! arcs by end point and centre, to 1e-6 mm; the same feed; the dispenser
@@ -35,7 +35,7 @@ pub fn read_options(profile: &Profile) -> Result<ReadOptions, String> {
     .map_err(|e| e.to_string())?;
     options = options.with_dialect(&profile.dialect);
     options.rapid_mm_per_min = profile.motion.rapid_feed_mm_per_min;
-    // spec/programs.md, Dispenser kinds: the setpoint or the pump axis is
+    // docs/programs.md, Dispenser kinds: the setpoint or the pump axis is
     // read from the program itself.
     if let Some(analog) = d.analog.as_ref().filter(|_| d.kind == Kind::Analog) {
         let command = match &analog.command {

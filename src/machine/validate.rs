@@ -146,7 +146,7 @@ pub fn problems(p: &Profile) -> Vec<Problem> {
     }
     non_negative(&mut bad, "dispenser.pre_flow", d.pre_flow_s);
     non_negative(&mut bad, "dispenser.post_flow", d.post_flow_s);
-    // spec/programs.md, the timing fact: a synchronised "on" acts with the
+    // docs/programs.md, the timing fact: a synchronised "on" acts with the
     // next motion, so a dwell right after it runs with the valve closed.
     if d.pre_flow_s > 0.0 && d.on_timing == Timing::NextMotion {
         bad(

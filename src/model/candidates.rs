@@ -1,5 +1,5 @@
 //! The candidate cells of a squeeze round as bit rows, and the routing
-//! kernel of one full cell (`spec/model.md §3` step 5).
+//! kernel of one full cell (`docs/model.md §3` step 5).
 //!
 //! `d_min` must be exact and global. Rows of bits give it cheaply: the
 //! nearest candidate within one row is a leading/trailing-zero count away,

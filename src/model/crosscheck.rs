@@ -1,4 +1,4 @@
-//! The cross-check of a path (`spec/hele-shaw.md`, "What the project offers
+//! The cross-check of a path (`docs/hele-shaw.md`, "What the project offers
 //! with it"): the heuristic and the Hele-Shaw squeeze of the same deposit,
 //! compared at every checkpoint, and a verdict an engineer can act on.
 //!
@@ -6,7 +6,7 @@
 //! and the objective: the same wetted area can hide a void that one model
 //! seals and the other does not (sample D's expert serpentine: IoU 0.989,
 //! objectives 43.5 against 17.7), and the objective is what the optimizer
-//! acts on. The extension is proposed for `spec/hele-shaw.md` in the
+//! acts on. The extension is proposed for `docs/hele-shaw.md` in the
 //! issue-19 note.
 
 use super::{Evaluation, Model, ModelOptions, NotSettled, Routing, Workspace};

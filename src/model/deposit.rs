@@ -1,4 +1,4 @@
-//! Dispensing: the initial state `V0` (`spec/model.md §2`).
+//! Dispensing: the initial state `V0` (`docs/model.md §2`).
 //!
 //! A path becomes a list of straight pieces with their material per unit
 //! length `λ` and a list of dots; each piece is cut into short sub-pieces

@@ -1,4 +1,4 @@
-//! The Hele-Shaw routing step (`spec/hele-shaw.md`, "The routing step"):
+//! The Hele-Shaw routing step (`docs/hele-shaw.md`, "The routing step"):
 //! a round's excess leaves the full cells down the pressure gradient of a
 //! thin-gap flow instead of going to the nearest front.
 //!

@@ -1,4 +1,4 @@
-//! The objective's terms (`spec/model.md §4`) and the reported metrics (§5).
+//! The objective's terms (`docs/model.md §4`) and the reported metrics (§5).
 //! Everything that depends only on the product (distance-transform weights)
 //! is computed once in [`Weights::new`].
 

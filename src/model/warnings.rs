@@ -2,7 +2,7 @@
 //! found before any evaluation: a gap or bead width that is implausible
 //! for TIM (a gap given in µm, a bead wider than half the part), and a
 //! tolerance band that no path can meet. They are warnings, not errors:
-//! `spec/model.md §1` accepts these products.
+//! `docs/model.md §1` accepts these products.
 
 use super::Model;
 

@@ -1,4 +1,4 @@
-//! Our own (μ/μ_w, λ)-CMA-ES (`spec/optimizer.md`, "CMA-ES"), written after
+//! Our own (μ/μ_w, λ)-CMA-ES (`docs/optimizer.md`, "CMA-ES"), written after
 //! Hansen's tutorial (arXiv:1604.00772, 2016) with its default parameters:
 //! weighted recombination of the μ best (positive weights), cumulative
 //! step-size adaptation, rank-one and rank-μ covariance updates (the rank-μ

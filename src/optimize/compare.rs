@@ -1,4 +1,4 @@
-//! The expert comparison, the paper's Table 4 (`spec/optimizer.md`, "Expert
+//! The expert comparison, the paper's Table 4 (`docs/optimizer.md`, "Expert
 //! comparison"): an engineer's path and an optimized one are each given the
 //! amount that brings them to the same coverage, and then compared by the
 //! material that ends up outside the cooling surface.

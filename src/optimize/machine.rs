@@ -1,4 +1,4 @@
-//! Machine-aware scoring (issue 14; `spec/programs.md`, "Dispenser kinds
+//! Machine-aware scoring (issue 14; `docs/programs.md`, "Dispenser kinds
 //! and the as-run path": "`optimize --machine` scores every candidate by
 //! them"): a candidate is planned as the machine will run it (feed, corners
 //! rounded where they can be, the planned speed, `λ_k` per piece, the dwell
@@ -49,7 +49,7 @@ pub struct MachineScore {
 
 impl MachineScore {
     /// Each stroke's F (mm/min) when the strokes run at feeds of their own
-    /// (spec/programs.md, Dispenser kinds: per-stroke amounts); `None`
+    /// (docs/programs.md, Dispenser kinds: per-stroke amounts); `None`
     /// when one feed runs the whole path.
     pub fn stroke_feeds_mm_per_min(&self) -> Option<Vec<f64>> {
         crate::machine::feed::per_stroke(&self.feeds)

@@ -1,11 +1,11 @@
-//! The search space (`spec/optimizer.md`, "Search space"): a candidate is
+//! The search space (`docs/optimizer.md`, "Search space"): a candidate is
 //! one stroke of `K` segments, `K + 1` points inside the optimization
 //! window, each coordinate normalised to `[0, 1]` over the window. Fixed
 //! points (a fixed start or end, a stitch point) belong to the stroke but
 //! are not searched, so the CMA-ES sees `2 · (K + 1 − fixed)` coordinates.
 //!
 //! The amount is not searched either: the path carries none, so the model
-//! lays the product's default amount (`spec/model.md §2`) at a constant feed.
+//! lays the product's default amount (`docs/model.md §2`) at a constant feed.
 //!
 //! `optimize --from PATH` searches the strokes of a given path instead:
 //! several strokes of their own segment counts, the nozzle off between

@@ -1,4 +1,4 @@
-//! Spread starting means (issue 15; `spec/optimizer.md`, "CMA-ES": the
+//! Spread starting means (issue 15; `docs/optimizer.md`, "CMA-ES": the
 //! paper starts every run at the window centre).
 //!
 //! From the window centre with `σ0 = 1/6`, every run's first candidates

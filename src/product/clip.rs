@@ -1,5 +1,5 @@
 //! Rings cut by axis-parallel lines (Sutherland–Hodgman), for the masks of
-//! `raster` (`spec/model.md §1`, exact per-cell clipping) and the taboo
+//! `raster` (`docs/model.md §1`, exact per-cell clipping) and the taboo
 //! clip at the domain's edge.
 //!
 //! A ring cut to a band `lo ≤ coordinate ≤ hi` keeps only what each edge

@@ -1,5 +1,5 @@
 //! Region geometry: normalising rings, the circle's 64-gon, and the checks
-//! of `spec/model.md §1` that need polygon algebra (validity, overlap,
+//! of `docs/model.md §1` that need polygon algebra (validity, overlap,
 //! leaving the domain), done with `geo` rather than hand-written booleans.
 //!
 //! Messages here say what is wrong; the caller adds which region and where
@@ -209,7 +209,7 @@ fn repeated_vertex(ring: &[Point]) -> Point {
 /// Edges are swept in order of their left end, each tested only against
 /// the edges whose x range it overlaps, so that an outline of 100 000
 /// vertices is checked in a blink rather than in 5·10⁹ pair tests
-/// (`spec/cad.md`); of all pairs that meet, the first in edge order is
+/// (`docs/cad.md`); of all pairs that meet, the first in edge order is
 /// reported, as a test of every pair would.
 fn check_simple(ring: &[Point], role: &str) -> Result<(), String> {
     let n = ring.len();

@@ -1,5 +1,5 @@
-//! Reading and validating `product.toml` (`spec/model.md §1`; the split
-//! tables of `spec/optimizer.md`, "Split products").
+//! Reading and validating `product.toml` (`docs/model.md §1`; the split
+//! tables of `docs/optimizer.md`, "Split products").
 //!
 //! A product file is refused, never repaired: every rule of spec §1 that it
 //! breaks is an error that names the file, the line and column, the field or
@@ -49,7 +49,7 @@ impl Product {
     }
 
     /// Reads and validates a product file, with the notes of its loading:
-    /// what was assumed or adjusted (`spec/cad.md`: assumed units, taboo
+    /// what was assumed or adjusted (`docs/cad.md`: assumed units, taboo
     /// zones clipped at the domain's edge, ignored drawing entities).
     pub fn load_with_notes(file: &std::path::Path) -> Result<(Product, Vec<String>), ProductError> {
         let name = file.display().to_string();
@@ -335,7 +335,7 @@ fn read_objective(t: &Table<'_, '_>) -> Result<ObjectiveConfig, ProductError> {
     Ok(config)
 }
 
-/// One `[[split]]` table (`spec/optimizer.md`, "Split products"); its rules
+/// One `[[split]]` table (`docs/optimizer.md`, "Split products"); its rules
 /// are checked in `split.rs` once the whole product is known.
 fn read_split(t: &Table<'_, '_>) -> Result<Split, ProductError> {
     t.check_keys(&["window", "start", "end"])?;

@@ -1,5 +1,5 @@
-//! Coverage per named cooling region (`spec/cad.md`, "Reporting"): the
-//! total coverage of spec/model.md §4 hides a pad left dry beside one
+//! Coverage per named cooling region (`docs/cad.md`, "Reporting"): the
+//! total coverage of docs/model.md §4 hides a pad left dry beside one
 //! flooded; each region's own share tells them apart.
 
 use super::raster::coverage;

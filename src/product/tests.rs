@@ -1,6 +1,6 @@
-//! Accepted product files: what loading makes of them (`spec/model.md §1`),
+//! Accepted product files: what loading makes of them (`docs/model.md §1`),
 //! where the touching-is-allowed boundary lies, and split sub-products
-//! (`spec/optimizer.md`, "Split products"). Refusals are in
+//! (`docs/optimizer.md`, "Split products"). Refusals are in
 //! `tests/product_errors.rs`.
 
 use super::*;

@@ -1,5 +1,5 @@
 //! A product as `product.toml` text with every region typed out
-//! (`spec/cad.md`: `timplan product from-dxf` writes "a plain product file
+//! (`docs/cad.md`: `timplan product from-dxf` writes "a plain product file
 //! … for those who want the numbers in the file"). Numbers are written in
 //! Rust's shortest round-trip form, so the file reads back to the same
 //! bits.

@@ -1,6 +1,6 @@
 //! A grouped bar chart: one group per category (e.g. a study's weight
 //! configuration), one bar per series (e.g. mean coverage, convergence
-//! ratio, average performance, ours and the paper's; `spec/optimizer.md`,
+//! ratio, average performance, ours and the paper's; `docs/optimizer.md`,
 //! "Study").
 
 use super::axis::nice_ticks;

@@ -1,5 +1,5 @@
 //! The convergence chart: best-so-far objective against evaluations for
-//! every run of an optimization (`spec/optimizer.md`, "Runs"), the selected
+//! every run of an optimization (`docs/optimizer.md`, "Runs"), the selected
 //! run highlighted. A log scale is used when the values span two decades or
 //! more; values that are infinite or far above the rest (penalties at the
 //! start of a run) are drawn at the top edge, and the chart says so.

@@ -1,6 +1,6 @@
 //! The panel "Left dry": each cooling region's cells that the squeezed
 //! material has not reached at the widest checkpoint, where coverage is
-//! read (`spec/model.md §5`, `spec/cad.md` "Reporting"), over the faded
+//! read (`docs/model.md §5`, `docs/cad.md` "Reporting"), over the faded
 //! target areas, each region labelled with its name and coverage, so that
 //! an engineer sees which pad is short and where.
 

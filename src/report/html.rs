@@ -1,8 +1,8 @@
 //! The report page after an optimization: one self-contained HTML file
 //! (inline CSS and SVG, no scripts, nothing fetched) that an engineer opens
 //! to see what was chosen and why: the best path's picture, its metrics
-//! against the convergence criteria (`spec/model.md §5`), the convergence
-//! chart and every run, ranked, with a thumbnail (`spec/optimizer.md`).
+//! against the convergence criteria (`docs/model.md §5`), the convergence
+//! chart and every run, ranked, with a thumbnail (`docs/optimizer.md`).
 
 use super::chart::{RunHistory, convergence_chart_svg};
 use super::machine_html::{MachineSection, machine_html};
@@ -12,13 +12,13 @@ use super::style::{html_escape, num, percent, sig};
 use super::table::Table;
 use crate::product::RegionCoverage;
 
-/// Criteria of a usable path (`spec/model.md §5`), shown beside the
+/// Criteria of a usable path (`docs/model.md §5`), shown beside the
 /// metrics. The model decides `converged`; these only label the table.
 pub const COVERAGE_MIN: f64 = 0.80;
 pub const TABOO_MAX: f64 = 0.01;
 pub const VOID_MAX: f64 = 0.05;
 
-/// The metrics of one evaluated path (`spec/model.md §4–§5`).
+/// The metrics of one evaluated path (`docs/model.md §4–§5`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Metrics {
     pub coverage: f64,
@@ -148,7 +148,7 @@ pub struct RunEntry<'a> {
 #[derive(Debug, Clone)]
 pub struct ReportPage<'a> {
     pub product: &'a str,
-    /// The `spec/model.md` version the numbers were computed with.
+    /// The `docs/model.md` version the numbers were computed with.
     pub model_version: u32,
     /// `(name, value)` lines: machine, runs, evaluations, seed, K range,
     /// model and program version, …
@@ -273,7 +273,7 @@ pub fn report_html(page: &ReportPage) -> Result<String, SceneError> {
         out.push_str(&runs_html(&page.runs)?);
     }
     out.push_str(&format!(
-        "<footer>Written by timplan {}. Model: spec/model.md, version {}.</footer>\n</body>\n</html>\n",
+        "<footer>Written by timplan {}. Model: docs/model.md, version {}.</footer>\n</body>\n</html>\n",
         env!("CARGO_PKG_VERSION"),
         page.model_version
     ));
@@ -281,7 +281,7 @@ pub fn report_html(page: &ReportPage) -> Result<String, SceneError> {
 }
 
 /// One row per cooling region: its area, coverage, and the cells (and the
-/// region's area in them) that no material reached (`spec/cad.md`).
+/// region's area in them) that no material reached (`docs/cad.md`).
 pub fn regions_table(regions: &[RegionCoverage]) -> Table {
     let mut t = Table::new(&[
         "cooling region",

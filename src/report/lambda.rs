@@ -1,5 +1,5 @@
 //! The as-run panel (issue 14, Report): the path as a machine lays it
-//! (`spec/programs.md`, "Dispenser kinds and the as-run path"): its short
+//! (`docs/programs.md`, "Dispenser kinds and the as-run path"): its short
 //! pieces, so that rounded corners show as the arcs the machine runs, each
 //! coloured by its bead `λ` (mm³/mm) on a scale from the path's least to
 //! its most, and the dwell dots of pre- and post-flow.

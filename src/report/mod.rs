@@ -11,7 +11,7 @@
 //!
 //! - `render_svg(&Scene)`: one SVG, panels side by side; `thumbnail_svg`
 //!   the small version for tables. A `Scene` borrows the grids of one
-//!   evaluation (`spec/model.md §1–§3`); `Scene::check` says what does not
+//!   evaluation (`docs/model.md §1–§3`); `Scene::check` says what does not
 //!   fit the grid.
 //! - `convergence_chart_svg(&[RunHistory])`: best-so-far objective per run.
 //! - `bar_chart_svg(&BarChart)`: grouped bars, e.g. a study's figures.

@@ -1,6 +1,6 @@
 //! The content of each panel, drawn in millimetres inside a plot frame:
 //! target areas, the path, the initial deposit and the squeezed state at a
-//! checkpoint (`spec/model.md §1–§3`).
+//! checkpoint (`docs/model.md §1–§3`).
 
 use super::frame::{Frame, cell_layer, mm, outline_layer};
 use super::scene::{CheckpointView, Scene};
@@ -233,7 +233,7 @@ pub fn bead(
     g.add(markers(&strokes, frame))
 }
 
-/// The travel between strokes, nozzle off (`spec/optimizer.md`, "Products
+/// The travel between strokes, nozzle off (`docs/optimizer.md`, "Products
 /// with separate cooling regions"): a thin dashed line from each stroke's
 /// end to the next one's start, the way the head moves.
 fn travel(strokes: &[Vec<Point>], frame: &Frame) -> Group {

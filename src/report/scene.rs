@@ -1,11 +1,11 @@
 //! What a picture shows, as plain data: the grids of one evaluated path
-//! (`spec/model.md §1–§3`), borrowed from whoever computed them. The report
+//! (`docs/model.md §1–§3`), borrowed from whoever computed them. The report
 //! never calls the model; it draws what it is given.
 
 use crate::path::Path;
 use crate::product::{Domain, Grid, Region, RegionCoverage};
 
-/// The state at one checkpoint gap (`spec/model.md §3`).
+/// The state at one checkpoint gap (`docs/model.md §3`).
 #[derive(Debug, Clone, Copy)]
 pub struct CheckpointView<'a> {
     pub gap_mm: f64,
@@ -50,12 +50,12 @@ pub struct Scene<'a> {
     pub initial_voids: Option<&'a [bool]>,
     /// Key metrics, `(name, value)`, shown under the panels.
     pub legend: Vec<(String, String)>,
-    /// Coverage per cooling region at the widest checkpoint (`spec/cad.md`,
+    /// Coverage per cooling region at the widest checkpoint (`docs/cad.md`,
     /// "Reporting"), one per `cooling_regions`, in their order; when given,
     /// a panel marks each region's cells left dry, labelled by its name.
     /// Empty leaves that panel out.
     pub regions: Vec<RegionCoverage>,
-    /// `path` is as a machine lays it (`spec/programs.md`, "The as-run
+    /// `path` is as a machine lays it (`docs/programs.md`, "The as-run
     /// path": short pieces, `λ` per piece, dwell dots): a panel colours
     /// its pieces by `λ` on a scale from the least to the most.
     pub as_run: bool,
@@ -182,7 +182,7 @@ impl Scene<'_> {
     }
 
     /// The grid's extent in mm: the domain, or the grid where it sticks out
-    /// past the domain's far edges (`spec/model.md §1`).
+    /// past the domain's far edges (`docs/model.md §1`).
     pub fn grid_extent_mm(&self) -> [f64; 2] {
         [
             self.domain.width.max(self.grid.nx as f64 * self.grid.cell),

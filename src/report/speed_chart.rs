@@ -1,6 +1,6 @@
 //! The speed and bead chart (issue 14, Report): the planned speed and the
 //! bead `λ` of each piece of the as-run path against the length along it
-//! (`spec/programs.md`, "The as-run path", steps 2 and 3), two plots over
+//! (`docs/programs.md`, "The as-run path", steps 2 and 3), two plots over
 //! one x axis, so that a slow-down and the extra material it lays line up.
 
 use super::axis::nice_ticks;

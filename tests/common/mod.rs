@@ -1,24 +1,29 @@
 //! Helpers shared by the integration tests: where the fixtures are, the
-//! parity tolerances of `../shared/fixtures/README.md`, and the binary.
+//! parity tolerances of `tests/data/fixtures/README.md`, and the binary.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
 
-/// The fixtures folder: `$TIMPLAN_FIXTURES`, else `../shared/fixtures`
-/// beside the repository (where CI puts it).
+/// The vendored test data: `tests/data/` in the repository.
+pub fn data_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data")
+}
+
+/// The model fixtures: `$TIMPLAN_FIXTURES`, else the vendored copy in
+/// `tests/data/fixtures` (`tests/data/README.md`).
 pub fn fixtures_dir() -> PathBuf {
     match std::env::var_os("TIMPLAN_FIXTURES") {
         Some(dir) => PathBuf::from(dir),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/fixtures"),
+        None => data_dir().join("fixtures"),
     }
 }
 
-/// The Hele-Shaw fixtures: `$TIMPLAN_FIXTURES_HS`, else
-/// `../shared/fixtures-hs` beside the repository.
+/// The Hele-Shaw fixtures: `$TIMPLAN_FIXTURES_HS`, else the vendored copy
+/// in `tests/data/fixtures-hs`.
 pub fn fixtures_hs_dir() -> PathBuf {
     match std::env::var_os("TIMPLAN_FIXTURES_HS") {
         Some(dir) => PathBuf::from(dir),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/fixtures-hs"),
+        None => data_dir().join("fixtures-hs"),
     }
 }
 

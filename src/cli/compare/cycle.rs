@@ -1,5 +1,5 @@
 //! Cycle time of each side at the amount that reaches the target coverage
-//! (`spec/programs.md` step 8 for the planner).
+//! (`docs/programs.md` step 8 for the planner).
 //!
 //! A path is timed as `timplan export` would run it with that amount (the
 //! constant feed of step 2). A program is timed as written, and at the

@@ -1,5 +1,5 @@
 //! Coverage per named cooling region on each side of a comparison
-//! (`spec/cad.md`, "Reporting"), at the amount where the side reaches the
+//! (`docs/cad.md`, "Reporting"), at the amount where the side reaches the
 //! target coverage (else at its own amount), so that two paths of equal
 //! total coverage show which pad each leaves dry.
 

@@ -1,4 +1,4 @@
-//! `optimize --select crosscheck [--top N]` (`spec/hele-shaw.md`, "What the
+//! `optimize --select crosscheck [--top N]` (`docs/hele-shaw.md`, "What the
 //! project offers with it"): the result is the best, by the Hele-Shaw
 //! objective, of the top runs, so that a path which wins only on the
 //! heuristic's bias is not chosen. A split product is selected again in

@@ -3,7 +3,7 @@
 //! the objective. The mean is recombined from the μ best with positive
 //! weights; the rank-μ update also gives the λ − μ worst negative weights
 //! (the tutorial's default, "active" CMA), which the textbook figures of
-//! `spec/optimizer.md` need: with positive weights only, the 10-D ellipsoid
+//! `docs/optimizer.md` need: with positive weights only, the 10-D ellipsoid
 //! takes a median of 5 932 evaluations instead of about 4 300.
 
 use super::CmaesError;

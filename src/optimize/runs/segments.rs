@@ -1,4 +1,4 @@
-//! The segment range of a set of runs (`spec/optimizer.md`, "Runs"): both
+//! The segment range of a set of runs (`docs/optimizer.md`, "Runs"): both
 //! ends included, written `5..10` on the command line.
 
 use std::fmt;

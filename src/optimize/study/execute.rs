@@ -110,7 +110,7 @@ pub fn run_study(
             )
         })
         .collect();
-    // Each run's best path is cross-checked (`spec/hele-shaw.md`) under the
+    // Each run's best path is cross-checked (`docs/hele-shaw.md`) under the
     // same configuration's weights, as the run ends: the journal line then
     // carries it, so a merge of shards reports exactly what one machine does.
     let hele_shaw: Vec<Model> = models.iter().map(crosscheck::hele_shaw_of).collect();

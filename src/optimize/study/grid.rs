@@ -1,4 +1,4 @@
-//! Study grid files (`spec/optimizer.md`, "Study"): the weight
+//! Study grid files (`docs/optimizer.md`, "Study"): the weight
 //! configurations to compare, how many runs each, the evaluation budget and
 //! the segment range. Read strictly: an unknown key, a wrong type or a value
 //! out of range is an error at its line and column, never a default.

@@ -28,7 +28,7 @@ fn model_version_1() -> u32 {
 pub struct StudyIdentity {
     /// Different versions may score differently: their runs do not mix.
     pub timplan_version: String,
-    /// The `spec/model.md` version the runs were scored with. Folders
+    /// The `docs/model.md` version the runs were scored with. Folders
     /// written before the field existed were scored with version 1.
     #[serde(default = "model_version_1")]
     pub model_version: u32,

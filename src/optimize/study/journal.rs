@@ -27,7 +27,7 @@ pub struct RunRecord {
     pub evaluations: usize,
     /// The best objective; `null` when no evaluation gave a number.
     pub objective: Option<f64>,
-    /// Metrics of the best path (`spec/model.md §5`).
+    /// Metrics of the best path (`docs/model.md §5`).
     pub coverage: f64,
     pub taboo: f64,
     pub void: f64,
@@ -38,7 +38,7 @@ pub struct RunRecord {
     /// Wall and CPU time of the run (CPU: `None` where it cannot be read).
     pub seconds: f64,
     pub cpu_seconds: Option<f64>,
-    /// The best path under the Hele-Shaw model (`spec/hele-shaw.md`);
+    /// The best path under the Hele-Shaw model (`docs/hele-shaw.md`);
     /// `None` when the run has no best path, the Hele-Shaw squeeze did not
     /// settle, or the line was journalled before runs were cross-checked.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -1,5 +1,5 @@
 //! `study-merge`: the shards' folders as one study folder, byte for byte
-//! what one machine would have written (`spec/optimizer.md`, "Study").
+//! what one machine would have written (`docs/optimizer.md`, "Study").
 
 use super::StudyError;
 use super::folder::{check_lines, config_name, finish, pair_index};

@@ -1,4 +1,4 @@
-//! The hyper-parameter study of the paper's appendix (`spec/optimizer.md`,
+//! The hyper-parameter study of the paper's appendix (`docs/optimizer.md`,
 //! "Study"): for each weight configuration of a grid file, `R` independent
 //! runs; per configuration the mean coverage, the convergence ratio and
 //! their average.

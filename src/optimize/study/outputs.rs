@@ -2,7 +2,7 @@
 //! full precision, Rust's shortest round-trip formatting), `study.md` (the
 //! paper's appendix layout, best values bold) and `study.svg` (the three
 //! figures per configuration, ours beside the paper's). Each also reports
-//! the cross-check of every configuration's best run (`spec/hele-shaw.md`),
+//! the cross-check of every configuration's best run (`docs/hele-shaw.md`),
 //! from the journal's lines like every other figure. Each is a function
 //! of `study.json` and `runs.jsonl` alone, so one machine and a merge of
 //! shards write the same bytes.
@@ -235,7 +235,7 @@ fn crosscheck_markdown(configs: &[StudyConfig], summaries: &[ConfigSummary]) -> 
     let mut out = String::from(
         "\n## Cross-check of each configuration's best run\n\n\
          The best run by the optimizer's rule (converged first, then the lowest objective), \
-         its path evaluated again under the Hele-Shaw model (`spec/hele-shaw.md`) with the \
+         its path evaluated again under the Hele-Shaw model (`docs/hele-shaw.md`) with the \
          configuration's weights.\n\n",
     );
     out += &table.to_markdown();

@@ -1,4 +1,4 @@
-//! The study's figures per configuration (`spec/optimizer.md`, "Study"):
+//! The study's figures per configuration (`docs/optimizer.md`, "Study"):
 //! mean coverage, convergence ratio (share of converged runs) and their
 //! average, the "average performance". Aggregated in (configuration, run)
 //! order, never in the order runs finished, so that one machine and a merge
@@ -30,9 +30,9 @@ pub struct ConfigSummary {
 }
 
 /// A configuration's best run by the optimizer's selection rule
-/// (`spec/optimizer.md`, "Runs": the lowest objective among converged runs,
+/// (`docs/optimizer.md`, "Runs": the lowest objective among converged runs,
 /// else the lowest overall; ties by run index), with its heuristic figures
-/// and its Hele-Shaw cross-check (`spec/hele-shaw.md`).
+/// and its Hele-Shaw cross-check (`docs/hele-shaw.md`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct BestRun {
     pub run: usize,

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Test drawings for timplan's DXF reader (spec/cad.md), written by an
+"""Test drawings for timplan's DXF reader (docs/cad.md), written by an
 independent DXF writer: Python's ezdxf (pip install ezdxf).
 
 The generated files are committed, so the tests need no Python; run this
