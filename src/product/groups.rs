@@ -1,4 +1,4 @@
-//! Groups of cooling regions (`spec/optimizer.md`, "Products with separate
+//! Groups of cooling regions (`docs/optimizer.md`, "Products with separate
 //! cooling regions"): the parts of a cooling surface that one stroke can
 //! serve. Two regions are in one group when their outlines, each grown by
 //! the bead width, overlap: their beads would meet, so one stroke can lay
@@ -62,7 +62,7 @@ impl Product {
             });
             groups[g].regions.push(i);
         }
-        let (width, height) = (self.domain.width, self.domain.height);
+        let (width, height, cell) = (self.domain.width, self.domain.height, self.domain.cell);
         for g in &mut groups {
             let b = g.regions.iter().map(|&i| bounds[i]).fold(
                 [
@@ -80,9 +80,16 @@ impl Product {
                     ]
                 },
             );
+            // The lower-left corner on a line of the whole product's grid,
+            // so that the group's cells are the whole product's cells: a
+            // group scored on cells of its own could lay its bead clear of
+            // its partial edge cells and still touch the whole grid's,
+            // which the initial-overflow term (w 1000) reacts to
+            // (docs/optimizer.md, "Products with separate cooling regions").
+            let snap = |x: f64| (x / cell + 1e-9).floor() * cell;
             g.window = [
-                (b[0] - bead).max(0.0),
-                (b[1] - bead).max(0.0),
+                snap((b[0] - bead).max(0.0)),
+                snap((b[1] - bead).max(0.0)),
                 (b[2] + bead).min(width),
                 (b[3] + bead).min(height),
             ];
@@ -123,9 +130,11 @@ mod tests {
         let groups = p.cooling_groups();
         assert_eq!(groups.len(), 2);
         assert_eq!(groups[0].regions, vec![0]);
-        assert_eq!(groups[0].window, [2.5, 2.5, 42.5, 47.5]);
+        // Grown by the bead, the lower-left corner moved down onto the
+        // whole product's grid (cells of 2 mm): 2.5 → 2.0, 43.0 → 42.0.
+        assert_eq!(groups[0].window, [2.0, 2.0, 42.5, 47.5]);
         // Clipped to the domain on the right.
-        assert_eq!(groups[1].window, [43.0, 2.5, 97.5, 47.5]);
+        assert_eq!(groups[1].window, [42.0, 2.0, 97.5, 47.5]);
     }
 
     #[test]
@@ -135,7 +144,7 @@ mod tests {
         let groups = p.cooling_groups();
         assert_eq!(groups.len(), 1);
         assert_eq!(groups[0].regions, vec![0, 1]);
-        assert_eq!(groups[0].window, [2.5, 2.5, 97.5, 47.5]);
+        assert_eq!(groups[0].window, [2.0, 2.0, 97.5, 47.5]);
     }
 
     #[test]
