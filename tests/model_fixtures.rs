@@ -1,5 +1,5 @@
-//! Parity with the independent implementation of `spec/model.md`: every
-//! case in `../shared/fixtures/` goes through the product parser and the
+//! Parity with the independent implementation of `docs/model.md`: every
+//! case in `tests/data/fixtures/` goes through the product parser and the
 //! path reader and must agree with its `expected.json` to the tolerances of
 //! the fixtures README (metrics, terms, every grid, sealed cells, initial
 //! void area). The cases are discovered, not listed, so new ones are
@@ -203,6 +203,7 @@ fn the_model_agrees_given_the_fixture_masks() {
         let cool = grid_of(&expected, "M_cool");
         let masks = Masks {
             grid,
+            vent: vec![false; cool.len()],
             over: cool.iter().map(|c| 1.0 - c).collect(),
             tab: grid_of(&expected, "M_tab"),
             cool,

@@ -1,4 +1,4 @@
-//! The process model (`spec/model.md`, model version 2): a path is laid on
+//! The process model (`docs/model.md`, model version 2): a path is laid on
 //! the product's grid (deposit, §2), squeezed through the gap schedule (§3)
 //! and scored (§4, §5).
 //!
@@ -17,7 +17,7 @@ pub mod squeeze;
 pub mod voids;
 pub mod warnings;
 
-/// The version of `spec/model.md` this model implements. It is written into
+/// The version of `docs/model.md` this model implements. It is written into
 /// every output that carries results, so that results of different model
 /// versions are never compared or resumed as one.
 pub const MODEL_VERSION: u32 = 2;
@@ -41,7 +41,7 @@ pub struct ModelOptions {
     /// Raster refinement for initial voids (§4.3).
     pub refine: usize,
     /// The squeeze's routing step: the heuristic (§3) or the Hele-Shaw
-    /// cross-check (`spec/hele-shaw.md`).
+    /// cross-check (`docs/hele-shaw.md`).
     pub routing: Routing,
 }
 
@@ -56,7 +56,7 @@ impl Default for ModelOptions {
 }
 
 /// The reported metrics (§5).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct Metrics {
     pub coverage: f64,
     pub taboo: f64,
@@ -158,15 +158,14 @@ impl Model {
 
     /// A fresh set of buffers for this model.
     pub fn workspace(&self) -> Workspace {
+        let mut squeeze =
+            squeeze::Squeeze::with_routing(self.grid, self.tables.clone(), self.options.routing);
+        squeeze.set_vents(&self.masks.vent);
         Workspace {
             layout: Layout::default(),
             v0: vec![0.0; self.grid.nx * self.grid.ny],
             footprint: Default::default(),
-            squeeze: squeeze::Squeeze::with_routing(
-                self.grid,
-                self.tables.clone(),
-                self.options.routing,
-            ),
+            squeeze,
             voids: Default::default(),
         }
     }
@@ -200,9 +199,14 @@ impl Model {
         );
         ws.squeeze
             .run(&ws.v0, &self.checkpoints, self.options.steps)?;
-        let area_init =
-            ws.voids
-                .area_mm2(&ws.layout, grid, process.bead_width_mm, self.options.refine);
+        let vents = self.masks.has_vents().then_some(&self.masks.vent[..]);
+        let area_init = ws.voids.area_mm2_vented(
+            &ws.layout,
+            grid,
+            process.bead_width_mm,
+            self.options.refine,
+            vents,
+        );
         Ok(self.score(ws, area_init))
     }
 

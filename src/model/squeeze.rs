@@ -1,4 +1,4 @@
-//! Squeezing: the heuristic flow behaviour model (`spec/model.md §3`).
+//! Squeezing: the heuristic flow behaviour model (`docs/model.md §3`).
 //!
 //! The grid is padded by one ring of sink cells (outside air that takes any
 //! amount of material). At each gap of the schedule, rounds move the excess
@@ -8,7 +8,7 @@
 //!
 //! The routing step (§3 steps 4 and 5) is the one part that differs
 //! between the two models ([`Routing`]): the heuristic's nearest-front
-//! kernels, or the Hele-Shaw pressure (`spec/hele-shaw.md`,
+//! kernels, or the Hele-Shaw pressure (`docs/hele-shaw.md`,
 //! [`super::hele_shaw`]). The schedule, the full, air and void sets, the
 //! receipts and the checkpoints are this module's, shared by both.
 //!
@@ -49,10 +49,10 @@ pub struct Checkpoint {
 /// How a round routes the full cells' excess (§3 steps 4 and 5).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Routing {
-    /// `spec/model.md §3`: to the nearest candidates, decaying weights.
+    /// `docs/model.md §3`: to the nearest candidates, decaying weights.
     #[default]
     Heuristic,
-    /// `spec/hele-shaw.md`: down the pressure of a Hele-Shaw flow.
+    /// `docs/hele-shaw.md`: down the pressure of a Hele-Shaw flow.
     HeleShaw,
 }
 
@@ -100,6 +100,11 @@ pub struct Squeeze {
     open_rows: Vec<u64>,
     air_rows: Vec<u64>,
     void: Vec<bool>,
+    /// Vent cells (padded; `docs/model.md §1`, Vents): seeds of the air
+    /// as the sink ring is, full or not. Empty without vents.
+    vent: Vec<bool>,
+    /// The vent cells as one word per row (rows of at most 64 cells).
+    vent_rows: Vec<u64>,
     /// True for the cells of the grid, false for the sink ring.
     interior: Vec<bool>,
     cand: Candidates,
@@ -146,6 +151,30 @@ impl Squeeze {
         Squeeze::with_routing(grid, tables, Routing::Heuristic)
     }
 
+    /// Marks the vent cells (`grid`'s cells, row by row; `docs/model.md
+    /// §1`, Vents): air reaches them as it reaches the sink ring. Without
+    /// any vent, nothing changes.
+    pub fn set_vents(&mut self, vent: &[bool]) {
+        if !vent.iter().any(|&v| v) {
+            self.vent.clear();
+            self.vent_rows.clear();
+            return;
+        }
+        let (w, nx) = (self.w, self.grid.nx);
+        self.vent = vec![false; w * self.h];
+        self.vent_rows = vec![0; self.h];
+        for (i, &v) in vent.iter().enumerate() {
+            if v {
+                let (ix, iy) = (i % nx, i / nx);
+                let p = (iy + 1) * w + ix + 1;
+                self.vent[p] = true;
+                if w <= 64 {
+                    self.vent_rows[iy + 1] |= 1u64 << (ix + 1);
+                }
+            }
+        }
+    }
+
     /// The Hele-Shaw solver's buffers (to record its systems, for the
     /// solver benchmark).
     pub fn pressure_mut(&mut self) -> &mut Pressure {
@@ -169,6 +198,8 @@ impl Squeeze {
             open_rows: vec![0; h],
             air_rows: vec![0; h],
             void: vec![false; n],
+            vent: Vec::new(),
+            vent_rows: Vec::new(),
             interior: (0..n)
                 .map(|p| {
                     let (x, y) = (p % w, p / w);
@@ -455,7 +486,7 @@ impl Squeeze {
         }
     }
 
-    /// `spec/hele-shaw.md`, the routing step: every full cell keeps C and
+    /// `docs/hele-shaw.md`, the routing step: every full cell keeps C and
     /// sends its pressure across each face to a receiver.
     fn send_by_pressure(&mut self, capacity: f64) {
         self.stats.senders += self.senders.len() as u64;
@@ -570,6 +601,12 @@ impl Squeeze {
                 open[y] & !inner
             };
         }
+        // Vents are outside air, full or not: air passes them as it passes
+        // the ring, so they are open and air from the start.
+        for (y, &v) in self.vent_rows.iter().enumerate() {
+            open[y] |= v;
+            air[y] |= v;
+        }
         // The rows still to grow; `air` (the cell flags of the other flood)
         // serves as their "listed" flags here.
         let (rows, listed) = (&mut self.stack, &mut self.air);
@@ -671,6 +708,13 @@ impl Squeeze {
                         self.stack.push(p);
                     }
                 }
+            }
+        }
+        // Vents are outside air too (`docs/model.md §1`), full or not.
+        for p in 0..self.vent.len() {
+            if self.vent[p] && !self.air[p] {
+                self.air[p] = true;
+                self.stack.push(p);
             }
         }
         while let Some(p) = self.stack.pop() {

@@ -1,4 +1,4 @@
-//! Initial voids: air that the freshly laid bead encloses (`spec/model.md §4.3`).
+//! Initial voids: air that the freshly laid bead encloses (`docs/model.md §4.3`).
 //!
 //! The definition is a raster `refine` times finer than the grid: a pixel is
 //! material if its centre lies within `bead_width/2` of a positive-length
@@ -76,6 +76,21 @@ impl InitialVoids {
         bead_width_mm: f64,
         refine: usize,
     ) -> f64 {
+        self.area_mm2_vented(layout, grid, bead_width_mm, refine, None)
+    }
+
+    /// [`InitialVoids::area_mm2`] where `vent` (one flag per grid cell)
+    /// marks vent cells (`docs/model.md §1`, Vents): air that reaches a
+    /// pixel of a vent cell escapes through it, as air that reaches the
+    /// grid's edge does.
+    pub fn area_mm2_vented(
+        &mut self,
+        layout: &Layout,
+        grid: Grid,
+        bead_width_mm: f64,
+        refine: usize,
+        vent: Option<&[bool]>,
+    ) -> f64 {
         let r = bead_width_mm / 2.0;
         self.collect_pieces(layout, r);
         if !self.any_cycle(bead_width_mm) {
@@ -117,7 +132,15 @@ impl InitialVoids {
                 if start <= end {
                     let id = self.parent.len();
                     self.parent.push(id);
-                    let touches_side = start == c0 || end == c1 || row == r0 || row == r1;
+                    let touches_side = start == c0
+                        || end == c1
+                        || row == r0
+                        || row == r1
+                        || vent.is_some_and(|v| {
+                            let iy = row as usize / refine;
+                            (start as usize / refine..=end as usize / refine)
+                                .any(|ix| v[iy * grid.nx + ix])
+                        });
                     self.outside.push(touches_side);
                     self.length.push(end - start + 1);
                     self.runs.push((start, end, id));

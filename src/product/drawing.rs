@@ -1,9 +1,9 @@
-//! The `[drawing]` table (`spec/cad.md`, "Mapping layers to regions"): a
+//! The `[drawing]` table (`docs/cad.md`, "Mapping layers to regions"): a
 //! product's regions read from a DXF drawing's layers, moved so that the
 //! drawing's `origin` is the domain's, and, without a `[domain]`, the
 //! domain grown around them by `margin`.
 //!
-//! Drawn regions then pass every rule of `spec/model.md §1` like typed
+//! Drawn regions then pass every rule of `docs/model.md §1` like typed
 //! ones; their name is `LAYER: ENTITY #HANDLE`, so that every message
 //! says where in the drawing to look.
 
@@ -324,5 +324,6 @@ fn to_region(
         holes,
         circle,
         name: Some(format!("{}: {}", d.source.layer, d.source.entity)),
+        vent: false,
     })
 }

@@ -1,5 +1,5 @@
 //! Products: the part whose cooling surface is to be covered
-//! (`spec/model.md §1`). A product is plain data, read from `product.toml`
+//! (`docs/model.md §1`). A product is plain data, read from `product.toml`
 //! and validated on load; `raster` turns its regions into grid masks.
 
 mod clip;
@@ -56,8 +56,12 @@ pub struct Region {
     /// The circle it was given as, if any (for pictures and reports).
     pub circle: Option<Circle>,
     /// `name = "pad left"` on a typed region; `LAYER: ENTITY #HANDLE` on a
-    /// drawn one (`spec/cad.md`, "Regions get names").
+    /// drawn one (`docs/cad.md`, "Regions get names").
     pub name: Option<String>,
+    /// A through-hole where air escapes (`docs/model.md §1`, Vents): a
+    /// taboo zone with `vent = true` is one; a cooling region with
+    /// `vent_holes = true` has its holes as such.
+    pub vent: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -190,7 +194,7 @@ impl Default for ObjectiveConfig {
     }
 }
 
-/// A sub-area of a split product (`spec/optimizer.md`, "Split products").
+/// A sub-area of a split product (`docs/optimizer.md`, "Split products").
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Split {
     /// `[x0, y0, x1, y1]`, mm, in product coordinates.

@@ -1,4 +1,4 @@
-//! Grid masks by exact polygon clipping (`spec/model.md §1`).
+//! Grid masks by exact polygon clipping (`docs/model.md §1`).
 //!
 //! Each ring is clipped against every cell square it may touch
 //! (Sutherland–Hodgman against a convex box, `clip`). The clipped ring may carry
@@ -34,6 +34,10 @@ pub struct Masks {
     pub cool: Vec<f64>,
     pub tab: Vec<f64>,
     pub over: Vec<f64>,
+    /// Vent cells (`docs/model.md §1`, Vents): where a vent's own area
+    /// fraction is at least 0.5; they let air out as the sink ring does.
+    /// All false without vents.
+    pub vent: Vec<bool>,
 }
 
 fn cells_along(length_mm: f64, cell_mm: f64) -> usize {
@@ -78,7 +82,15 @@ impl Masks {
         let grid = Grid::of(product);
         let cool = coverage(grid, &product.cooling);
         let tab = coverage(grid, &product.taboo);
-        Masks::of(grid, cool, tab)
+        Masks {
+            vent: vent_cells(grid, product),
+            ..Masks::of(grid, cool, tab)
+        }
+    }
+
+    /// Whether any cell is a vent.
+    pub fn has_vents(&self) -> bool {
+        self.vent.iter().any(|&v| v)
     }
 
     /// The masks of `grid` with these cooling and taboo fractions; the
@@ -87,6 +99,7 @@ impl Masks {
         let over = cool.iter().map(|c| 1.0 - c).collect();
         Masks {
             grid,
+            vent: vec![false; cool.len()],
             cool,
             tab,
             over,
@@ -115,13 +128,51 @@ impl Masks {
             let n = (f * f) as f64;
             out.into_iter().map(|a| snap(a / n)).collect()
         };
-        Masks::of(grid, mean(&self.cool), mean(&self.tab))
+        // A coarse cell vents where any of its cells does: the coarse
+        // model only ranks candidates of a first phase.
+        let mut vent = vec![false; grid.len()];
+        for iy in 0..g.ny {
+            for ix in 0..g.nx {
+                vent[grid.index(ix / f, iy / f)] |= self.vent[g.index(ix, iy)];
+            }
+        }
+        Masks {
+            vent,
+            ..Masks::of(grid, mean(&self.cool), mean(&self.tab))
+        }
     }
 
     /// `A_cool = Σ M_cool · cell²` (spec §1), mm².
     pub fn cooling_area_mm2(&self) -> f64 {
         self.cool.iter().sum::<f64>() * self.grid.cell_area_mm2()
     }
+}
+
+/// The vent cells of `product` (`docs/model.md §1`, Vents): for each vent
+/// (a taboo zone with `vent = true`, each hole of a cooling region with
+/// `vent_holes = true`), the cells where its own area fraction is ≥ 0.5.
+pub fn vent_cells(grid: Grid, product: &Product) -> Vec<bool> {
+    let mut vent = vec![false; grid.len()];
+    let mut mark = |ring: &[crate::geom::Point]| {
+        let mut area_mm2 = vec![0.0; grid.len()];
+        add_ring_area(grid, ring, &mut area_mm2);
+        let cell_area = grid.cell_area_mm2();
+        for (v, a) in vent.iter_mut().zip(area_mm2) {
+            *v |= snap(a / cell_area) >= 0.5;
+        }
+    };
+    for zone in product.taboo.iter().filter(|z| z.vent) {
+        mark(&zone.outer);
+    }
+    for region in product.cooling.iter().filter(|r| r.vent) {
+        for hole in &region.holes {
+            // Holes are stored clockwise (they subtract area); the hole's
+            // own area is that of the ring turned round.
+            let own: Vec<_> = hole.iter().rev().copied().collect();
+            mark(&own);
+        }
+    }
+    vent
 }
 
 /// Area fraction of each cell covered by `regions` (which do not overlap,

@@ -1,4 +1,4 @@
-//! The `[[cooling]]` and `[[taboo]]` tables (`spec/model.md §1`): each
+//! The `[[cooling]]` and `[[taboo]]` tables (`docs/model.md §1`): each
 //! region read and checked on its own, then the rules between regions.
 
 use std::ops::Range;
@@ -24,7 +24,15 @@ pub(super) fn read_regions(
 
 fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Region, ProductError> {
     let src = t.src;
-    t.check_keys(&["name", "outer", "holes", "circle"])?;
+    let vent_key = match kind {
+        RegionKind::Taboo => "vent",
+        RegionKind::Cooling => "vent_holes",
+    };
+    t.check_keys(&["name", "outer", "holes", "circle", vent_key])?;
+    let vent = match t.get(vent_key) {
+        None => false,
+        Some(field) => field.boolean(src)?,
+    };
     let name = match t.get("name") {
         None => None,
         Some(field) => {
@@ -79,6 +87,7 @@ fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Regi
                 holes,
                 circle: None,
                 name,
+                vent,
             })
         }
         (None, Some(circle_field)) => {
@@ -116,6 +125,7 @@ fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Regi
                 holes: Vec::new(),
                 circle: Some(circle),
                 name,
+                vent,
             })
         }
     }
@@ -123,7 +133,7 @@ fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Regi
 
 /// Spec §1, between regions: inside the domain, no overlap within a kind,
 /// no taboo zone over the cooling surface. Touching is allowed. A taboo
-/// zone that sticks out of the domain is clipped to it (`spec/cad.md`,
+/// zone that sticks out of the domain is clipped to it (`docs/cad.md`,
 /// "Taboo zones at the part's edge"): the zones are returned so, with a
 /// note for each one clipped.
 pub(super) fn check_regions(

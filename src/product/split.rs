@@ -1,4 +1,4 @@
-//! Split products (`spec/optimizer.md`, "Split products"): the rules of the
+//! Split products (`docs/optimizer.md`, "Split products"): the rules of the
 //! `[[split]]` tables, and each sub-area as a product of its own.
 //!
 //! Windows, `start` and `end` are in the whole product's coordinates; a
@@ -210,6 +210,7 @@ pub(super) fn pieces_in(region: &Region, window: [f64; 4]) -> Vec<Region> {
                 holes,
                 circle: None,
                 name,
+                vent: region.vent,
             }
         })
         .collect()
@@ -229,7 +230,7 @@ fn shifted(mut region: Region, origin: Point) -> Region {
 }
 
 impl Product {
-    /// Sub-area `i` as a product of its own (`spec/optimizer.md`, "Split
+    /// Sub-area `i` as a product of its own (`docs/optimizer.md`, "Split
     /// products"): its window is the domain, shifted so that the window's
     /// lower-left corner is the origin; the cell is the whole product's; the
     /// regions are clipped to the window (a region cut in pieces gives one
@@ -262,7 +263,7 @@ impl Product {
         Ok((product, origin))
     }
 
-    /// A group of cooling regions as a product of its own (`spec/optimizer.md`,
+    /// A group of cooling regions as a product of its own (`docs/optimizer.md`,
     /// "Products with separate cooling regions"), as a sub-area is: the
     /// group's window is the domain, and only the group's own regions are
     /// cooling surface, so that its amount is its own area × the design gap

@@ -207,6 +207,13 @@ impl<'a, 'i> Field<'a, 'i> {
         }
     }
 
+    pub fn boolean(&self, src: &Source<'_>) -> Result<bool, ProductError> {
+        match self.value {
+            DeValue::Boolean(b) => Ok(*b),
+            _ => Err(self.wrong_type(src, "true or false")),
+        }
+    }
+
     /// A finite number; TOML integers are accepted as numbers.
     pub fn number(&self, src: &Source<'_>) -> Result<f64, ProductError> {
         let parsed = match self.value {

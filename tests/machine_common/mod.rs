@@ -55,6 +55,7 @@ pub fn product(name: &str) -> Product {
         holes: vec![],
         circle: None,
         name: None,
+        vent: false,
     };
     Product {
         name: name.to_string(),

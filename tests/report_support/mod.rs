@@ -391,6 +391,7 @@ impl SmallScene {
                 holes: vec![],
                 circle: None,
                 name: None,
+                vent: false,
             }],
             taboo: vec![Region {
                 kind: RegionKind::Taboo,
@@ -399,6 +400,7 @@ impl SmallScene {
                 holes: vec![],
                 circle: None,
                 name: None,
+                vent: false,
             }],
             path,
             cool,
