@@ -139,7 +139,8 @@ fn json_summary_has_the_best_path_every_run_seconds_and_evaluations() {
     ));
     assert!(out.status.code() != Some(2), "{}", stderr(&out));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(summary["evals"], 3 * 25);
+    // The runs' budget, and the delivered path's polish: 5 % of it, rounded up.
+    assert_eq!(summary["evals"], 3 * 25 + 4);
     assert!(summary["seconds"].as_f64().unwrap() > 0.0);
     assert!(summary["metrics"]["coverage"].as_f64().is_some());
     let runs = summary["runs"].as_array().unwrap();
@@ -202,7 +203,8 @@ fn a_split_product_writes_one_row_per_area_and_run() {
     let out = timplan(&small_run(product.to_str().unwrap(), &["--json"]));
     assert!(out.status.code() != Some(2), "{}", stderr(&out));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(summary["evals"], 2 * 3 * 25);
+    // Each area's runs and its polish (5 % of its budget, rounded up).
+    assert_eq!(summary["evals"], 2 * (3 * 25 + 4));
     assert_eq!(summary["areas"].as_array().unwrap().len(), 2);
     assert_eq!(summary["path"]["strokes"].as_array().unwrap().len(), 1);
     let csv = std::fs::read_to_string(dir.path().join("split.timplan/runs.csv")).unwrap();
@@ -242,7 +244,7 @@ fn best_json_and_the_report_carry_the_model_version_and_every_term() {
         );
     }
     assert!(html.contains("lost off the grid"));
-    assert!(html.contains("spec/model.md version 2"));
+    assert!(html.contains("docs/model.md version 2"));
 }
 
 /// An output folder that cannot be written is refused before the runs, not

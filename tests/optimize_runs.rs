@@ -1,4 +1,4 @@
-//! Runs of the optimizer (`spec/optimizer.md`, "Runs"): determinism across
+//! Runs of the optimizer (`docs/optimizer.md`, "Runs"): determinism across
 //! thread counts, `K` per run index, the evaluation budget, the best-so-far
 //! history, and the selection rule.
 
@@ -244,6 +244,7 @@ fn fake_run(run: usize, objective: f64, converged: bool) -> RunResult {
             evaluation,
             machine: None,
         }),
+        finalists: Vec::new(),
         history: vec![objective],
     }
 }

@@ -1,7 +1,7 @@
 //! `timplan optimize PRODUCT [--runs R] [--evals N] [--segments A..B]
 //! [--seed S] [--threads T] [--restarts none|ipop] [--strokes auto|1] [--from PATH]
 //! [--out DIR] [--force] [--json] [--quiet]`: independent CMA-ES runs
-//! (`spec/optimizer.md`, "Runs"), or the sub-areas of a split product
+//! (`docs/optimizer.md`, "Runs"), or the sub-areas of a split product
 //! ("Split products"), or one stroke per group of cooling regions
 //! ("Products with separate cooling regions"), then `best.json`,
 //! `runs.csv`, `best.svg` and `report.html` in DIR.
@@ -19,12 +19,13 @@ use timplan::optimize::cmaes::Restarts;
 use timplan::optimize::groups::{Strokes, optimize_groups, separate_groups};
 use timplan::optimize::machine::{MachineAware, MachineLimits};
 use timplan::optimize::runs::{
-    Problem, Progress, Runs, RunsConfig, SegmentRange, Strategy, optimize,
+    Problem, Progress, Runs, RunsConfig, SegmentRange, Selection, Strategy, optimize,
 };
 use timplan::optimize::split::{SplitResult, optimize_split};
 use timplan::product::{CoolingGroup, Product};
 
 mod baseline;
+mod delivered;
 mod machine;
 mod outputs;
 mod report;
@@ -93,11 +94,14 @@ pub struct Args {
     /// passes, with corners rounded when that is what makes it pass.
     #[arg(long)]
     machine: Option<String>,
-    /// How the result is chosen among the runs: `objective` (the spec's
-    /// rule), or `crosscheck`: the best by the Hele-Shaw objective of the
-    /// top runs (spec/hele-shaw.md), so that a path which wins only on the
-    /// heuristic's bias is not chosen.
-    #[arg(long, value_enum, default_value_t = SelectArg::Objective)]
+    /// How the delivered path is chosen: `robust` scores every run's best
+    /// few distinct paths under both models, takes the one converged under
+    /// both with the least R = max(heuristic, Hele-Shaw objective), and
+    /// polishes it on R with 5 % of the budget (docs/optimizer.md, "Paths
+    /// that hold under physics"); `heuristic` is the paper's rule, the
+    /// best heuristic objective among converged runs; `crosscheck` the
+    /// best Hele-Shaw objective of the top runs by the heuristic (--top).
+    #[arg(long, value_enum, default_value_t = SelectArg::Robust)]
     select: SelectArg,
     /// Runs that `--select crosscheck` scores.
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=100_000))]
@@ -124,7 +128,9 @@ pub struct Args {
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum SelectArg {
-    Objective,
+    Robust,
+    #[value(alias = "objective")]
+    Heuristic,
     Crosscheck,
 }
 
@@ -215,6 +221,10 @@ pub fn run(args: Args) -> Result<Outcome> {
             StrategyArg::Tour => Strategy::TOUR,
             StrategyArg::Direct => Strategy::Direct,
         },
+        selection: match args.select {
+            SelectArg::Robust => Selection::ROBUST,
+            SelectArg::Heuristic | SelectArg::Crosscheck => Selection::Heuristic,
+        },
         ..RunsConfig::default()
     };
     let threads = args.threads.map(|t| t as usize);
@@ -227,7 +237,7 @@ pub fn run(args: Args) -> Result<Outcome> {
     let separate = separate_groups(&product, Strokes::Auto).filter(|_| from.is_none());
     let groups = separate.as_deref().filter(|_| strokes == Strokes::Auto);
     let areas = product.splits.len().max(groups.map_or(1, <[_]>::len));
-    let total = config.runs * config.evaluations * areas;
+    let total = config.runs * config.evaluations * areas + polish_evaluations(&config) * areas;
     let progress = Progress::default();
     let bar = super::progress_bar(total as u64, "evaluations", args.quiet);
 
@@ -298,10 +308,20 @@ pub fn run(args: Args) -> Result<Outcome> {
         None => None,
     };
 
-    // spec/hele-shaw.md: the best path checked against squeeze-flow physics
+    // docs/hele-shaw.md: the best path checked against squeeze-flow physics
     // (as the machine lays it, with a machine).
     let cross =
         super::crosscheck::Crosschecked::evaluate(&product, outputs::best_scored_path(&optimized))?;
+    let delivery = delivered::Delivery::new(
+        match args.select {
+            SelectArg::Robust => "robust",
+            SelectArg::Heuristic => "heuristic",
+            SelectArg::Crosscheck => "crosscheck",
+        },
+        &optimized,
+        &cross,
+        outputs::best_machine(&optimized).is_none_or(|m| m.cost.is_free()),
+    );
     let run = outputs::RunInfo {
         product_file: &args.product,
         product: &product,
@@ -312,6 +332,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         machine: machine.as_ref(),
         strokes: separate.is_some().then_some(strokes),
         from: args.from.as_deref(),
+        delivery: Some(&delivery),
     };
     outputs::write_all(&out_dir, &run, &optimized, args.force)?;
     if args.json {
@@ -325,15 +346,19 @@ pub fn run(args: Args) -> Result<Outcome> {
         }
         print!("{}", cross.summary_line());
     }
-    if !cross.both.check.agree {
+    // A warning names a physical risk with its numbers, not a disagreement
+    // of the two models' wetted areas that changes nothing on the part.
+    if let Some(risk) = delivery.warning() {
         eprintln!(
-            "timplan: warning: the best path's prediction differs under the Hele-Shaw model: {} (run timplan crosscheck for the picture)",
-            cross.both.check.differences.join("; ")
+            "timplan: warning: {risk} (timplan crosscheck {} {}/best.json draws both)",
+            args.product.display(),
+            out_dir.display()
         );
     }
-    let converged = match &optimized {
-        Optimized::Whole(runs) => runs.converged,
-        Optimized::Split(split) => split.evaluation.metrics.converged,
+    let converged = match (&optimized, args.select) {
+        (_, SelectArg::Robust) => delivery.usable(),
+        (Optimized::Whole(runs), _) => runs.converged,
+        (Optimized::Split(split), _) => split.evaluation.metrics.converged,
     };
     let mut program_refused = false;
     if let Some(m) = &machine {
@@ -444,6 +469,17 @@ fn start_strokes(file: &FsPath, product: &Product) -> Result<Vec<Vec<Point>>> {
         );
     }
     Ok(strokes)
+}
+
+/// The robust selection's polish budget per area (docs/optimizer.md,
+/// "Paths that hold under physics"): the progress bar counts it.
+fn polish_evaluations(config: &RunsConfig) -> usize {
+    match config.selection {
+        Selection::Robust { polish_share } => {
+            (polish_share * (config.runs * config.evaluations) as f64).ceil() as usize
+        }
+        Selection::Heuristic => 0,
+    }
 }
 
 /// `--feed` and `--max-cycle-time`, checked against the machine.

@@ -1,4 +1,4 @@
-//! Products with separate cooling regions (`spec/optimizer.md`, "Products
+//! Products with separate cooling regions (`docs/optimizer.md`, "Products
 //! with separate cooling regions"): one stroke per group of cooling regions.
 //!
 //! Why: a single stroke over two pads must cross the bare gap between them
@@ -20,7 +20,7 @@
 
 use super::machine::MachineLimits;
 use super::runs::{Progress, RunsConfig};
-use super::split::{Joined, SplitError, SplitResult, SubArea, join_parts, optimize_area};
+use super::split::{Joined, SplitError, SplitResult, SubArea, join_delivered, optimize_area};
 use crate::geom::{Point, dist, polyline_length};
 use crate::machine::Profile;
 use crate::model::{Model, ModelOptions};
@@ -83,8 +83,8 @@ pub fn optimize_groups(
             machine,
         )?);
     }
-    let (path, evaluation, machine) =
-        join_parts(product, options, Joined::Travel, &areas, machine)?;
+    let (path, evaluation, machine, whole) =
+        join_delivered(product, options, Joined::Travel, &mut areas, machine)?;
     Ok(SplitResult {
         areas,
         joined: Joined::Travel,
@@ -92,6 +92,7 @@ pub fn optimize_groups(
         path,
         evaluation,
         machine,
+        whole,
     })
 }
 

@@ -1,9 +1,10 @@
-//! Optimization (`spec/optimizer.md`): our own CMA-ES, and the runs, split
+//! Optimization (`docs/optimizer.md`): our own CMA-ES, and the runs, split
 //! products, one stroke per group of cooling regions, studies and the
 //! expert comparison built on it.
 
 pub mod cmaes;
 pub mod compare;
+pub mod deliver;
 pub mod groups;
 pub mod machine;
 pub mod runs;

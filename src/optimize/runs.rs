@@ -1,4 +1,4 @@
-//! Independent optimization runs (`spec/optimizer.md`, "Runs"): `R` CMA-ES
+//! Independent optimization runs (`docs/optimizer.md`, "Runs"): `R` CMA-ES
 //! runs of one problem, in parallel over a local thread pool, each fully
 //! determined by (configuration, seed, run index), and the selection of the
 //! result.
@@ -9,7 +9,7 @@
 //!   runs it or when, so 1 thread and 16 give the same bits;
 //! - a run evaluates exactly its budget; a candidate whose squeeze does not
 //!   settle scores `+inf` and is counted, it never aborts the run;
-//! - the result is the best objective among converged runs (`spec/model.md
+//! - the result is the best objective among converged runs (`docs/model.md
 //!   §5`), else the best overall, marked as not converged.
 
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -17,12 +17,15 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use super::cmaes::{CmaesError, Restarts};
+pub use super::deliver::Selection;
+use super::deliver::{Delivered, deliver};
 use super::machine::{MachineAware, MachineScore};
 use super::search::{SearchSpace, SearchSpaceError};
 use crate::geom::Point;
 use crate::model::{Evaluation, Model, Workspace};
 use crate::path::Path;
 
+pub mod finalists;
 mod run;
 mod segments;
 pub use run::{coarse_model, run_one};
@@ -43,6 +46,10 @@ pub struct RunsConfig {
     /// σ0 in normalised window units (spec default 1/6).
     pub sigma0: f64,
     pub strategy: Strategy,
+    /// How the result is chosen: by the heuristic alone (the spec's rule
+    /// of "Runs"), or the delivered path under both models
+    /// ([`super::deliver`]).
+    pub selection: Selection,
 }
 
 /// How a run spends its budget.
@@ -130,6 +137,7 @@ impl Default for RunsConfig {
             population: None,
             sigma0: 1.0 / 6.0,
             strategy: Strategy::TOUR,
+            selection: Selection::Heuristic,
         }
     }
 }
@@ -245,6 +253,10 @@ pub struct RunResult {
     pub restarts: usize,
     /// `None` when no candidate of this run settled.
     pub best: Option<BestPath>,
+    /// The run's best few distinct paths on the product's model, best
+    /// first ([`finalists::Finalists`]); the delivered-path selection
+    /// scores them under both models. Empty when nothing settled.
+    pub finalists: Vec<BestPath>,
     /// The best-so-far objective after every evaluation (`+inf` until a
     /// candidate settles).
     pub history: Vec<f64>,
@@ -273,8 +285,13 @@ pub struct Runs {
     /// Index into `runs` of the selected run.
     pub best_run: usize,
     /// Whether the selected run's best path converged; `false` means no run
-    /// converged and the result is only the best there was.
+    /// converged and the result is only the best there was. With the
+    /// robust selection: whether the delivered path is usable under both
+    /// models.
     pub converged: bool,
+    /// The delivered path under both models, with [`Selection::Robust`]
+    /// (it may be a polished path that no run found itself).
+    pub delivered: Option<Box<Delivered>>,
 }
 
 impl Runs {
@@ -282,12 +299,33 @@ impl Runs {
         &self.runs[self.best_run]
     }
 
-    /// The best path of the selected run.
+    /// The result's path: the delivered one with the robust selection,
+    /// else the best path of the selected run.
     pub fn best_path(&self) -> &BestPath {
+        if let Some(d) = &self.delivered {
+            return &d.judged.best;
+        }
         self.runs[self.best_run]
             .best
             .as_ref()
             .expect("the selected run has a best path (checked by select)")
+    }
+
+    /// Takes the delivered path back: the result is the heuristic
+    /// selection again (a joined product whose parts' delivered paths do
+    /// worse on the whole than their heuristic choices; `super::split`).
+    pub fn undeliver(&mut self) -> Option<Box<Delivered>> {
+        let d = self.delivered.take()?;
+        self.best_run = d.heuristic_run;
+        self.converged = d.heuristic_converged;
+        Some(d)
+    }
+
+    /// Makes `d` (taken by [`Runs::undeliver`]) the result again.
+    pub fn redeliver(&mut self, d: Box<Delivered>) {
+        self.best_run = d.judged.run;
+        self.converged = d.judged.usable;
+        self.delivered = Some(d);
     }
 
     /// The runs with a best path in the order of the spec's selection rule
@@ -327,6 +365,7 @@ impl Runs {
         if let Some(&(i, _)) = scored.iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
             self.best_run = i;
             self.converged = self.runs[i].converged();
+            self.delivered = None;
         }
         Ok(scored)
     }
@@ -348,6 +387,7 @@ impl Runs {
             Some(i) => {
                 self.best_run = i;
                 self.converged = self.runs[i].converged();
+                self.delivered = None;
                 true
             }
             None => false,
@@ -393,6 +433,12 @@ impl Progress {
     /// `+inf` until a candidate settles.
     pub fn best_objective(&self) -> f64 {
         f64::from_bits(self.best_bits.load(Ordering::Relaxed))
+    }
+
+    /// Counts evaluations that have no heuristic objective to show (the
+    /// delivered path's polish).
+    pub(super) fn record_only(&self, evaluations: usize) {
+        self.evaluations.fetch_add(evaluations, Ordering::Relaxed);
     }
 
     fn record(&self, evaluations: usize, best: f64) {
@@ -447,13 +493,17 @@ pub fn optimize(
         })?;
     // Built once: every run's first phase shares it.
     let coarse = run::coarse_model(problem.model, config.strategy);
-    let runs = pool.install(|| {
-        (0..config.runs)
+    pool.install(|| {
+        let runs = (0..config.runs)
             .into_par_iter()
             .map(|i| run_one(problem, config, i, progress, coarse.as_ref()))
-            .collect::<Result<Vec<RunResult>, RunsError>>()
-    })?;
-    select(runs)
+            .collect::<Result<Vec<RunResult>, RunsError>>()?;
+        let mut runs = select(runs)?;
+        if let Selection::Robust { polish_share } = config.selection {
+            deliver(problem, config, &mut runs, polish_share, progress)?;
+        }
+        Ok(runs)
+    })
 }
 
 /// The spec's selection rule: the lowest objective among converged runs,
@@ -480,5 +530,6 @@ pub fn select(runs: Vec<RunResult>) -> Result<Runs, RunsError> {
         runs,
         best_run,
         converged,
+        delivered: None,
     })
 }

@@ -1,4 +1,4 @@
-//! Split products (`spec/optimizer.md`, "Split products"): each sub-area
+//! Split products (`docs/optimizer.md`, "Split products"): each sub-area
 //! is optimized as a product of its own, with its fixed points (a fixed
 //! start or end, stitch points) not searched; the best sub-paths are joined
 //! in order through the stitch points into one stroke, which is then
@@ -92,6 +92,23 @@ pub struct SplitResult {
     pub evaluation: Evaluation,
     /// With a machine: what it made of the joined path.
     pub machine: Option<MachineScore>,
+    /// With the robust selection: the joined path's `R` on the whole
+    /// product and whether it is usable there, and the same for the join
+    /// of the parts' heuristic choices when the delivered parts were
+    /// compared with it ([`join_delivered`]).
+    pub whole: Option<WholeVerdict>,
+}
+
+/// The delivered join against the heuristic one, on the whole product.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WholeVerdict {
+    /// `(R, usable)` of the parts' delivered paths joined.
+    pub delivered: (f64, bool),
+    /// `(R, usable)` of the parts' heuristic choices joined.
+    pub heuristic: (f64, bool),
+    /// Whether the parts' delivered paths were kept (else the heuristic
+    /// choices were: they did better on the whole product).
+    pub delivered_kept: bool,
 }
 
 impl Joined {
@@ -139,8 +156,8 @@ pub fn optimize_split(
             machine,
         )?);
     }
-    let (path, evaluation, machine) =
-        join_parts(product, options, Joined::Stitched, &areas, machine)?;
+    let (path, evaluation, machine, whole) =
+        join_delivered(product, options, Joined::Stitched, &mut areas, machine)?;
     Ok(SplitResult {
         areas,
         joined: Joined::Stitched,
@@ -148,6 +165,7 @@ pub fn optimize_split(
         path,
         evaluation,
         machine,
+        whole,
     })
 }
 
@@ -176,8 +194,83 @@ impl SplitResult {
         }
         (self.path, self.evaluation, self.machine) =
             join_parts(product, options, self.joined, &self.areas, machine)?;
+        self.whole = None;
         Ok(scored)
     }
+}
+
+/// The parts' results joined ([`join_parts`]); where the parts carry
+/// delivered paths (`super::deliver`), the join is scored under both models
+/// on the whole product and set against the join of the parts' heuristic
+/// choices, and the better by (usable, `R`) is kept: each part was judged
+/// on its own window, which does not see what lies outside it (a taboo
+/// zone or the other pad that its squeezed-out paste reaches on the whole
+/// product), so the delivered parts can do worse together than the
+/// heuristic ones. Ties keep the delivered parts.
+pub(super) fn join_delivered(
+    product: &Product,
+    options: ModelOptions,
+    joined: Joined,
+    areas: &mut [SubArea],
+    machine: Option<(&Profile, MachineLimits)>,
+) -> Result<(Path, Evaluation, Option<MachineScore>, Option<WholeVerdict>), SplitError> {
+    let (path, evaluation, score) = join_parts(product, options, joined, areas, machine)?;
+    if areas.iter().all(|a| a.runs.delivered.is_none()) {
+        return Ok((path, evaluation, score, None));
+    }
+    let whole = Model::new(product, options);
+    let hele_shaw = crate::model::crosscheck::hele_shaw_of(&whole);
+    let delivered = whole_r(product, &hele_shaw, &path, &evaluation, machine)?;
+    let taken: Vec<Option<Box<crate::optimize::deliver::Delivered>>> =
+        areas.iter_mut().map(|a| a.runs.undeliver()).collect();
+    let (h_path, h_evaluation, h_score) = join_parts(product, options, joined, areas, machine)?;
+    let heuristic = whole_r(product, &hele_shaw, &h_path, &h_evaluation, machine)?;
+    let better = |a: (f64, bool), b: (f64, bool)| (a.1 && !b.1) || (a.1 == b.1 && a.0 < b.0);
+    if better(heuristic, delivered) {
+        return Ok((
+            h_path,
+            h_evaluation,
+            h_score,
+            Some(WholeVerdict {
+                delivered,
+                heuristic,
+                delivered_kept: false,
+            }),
+        ));
+    }
+    for (area, d) in areas.iter_mut().zip(taken) {
+        if let Some(d) = d {
+            area.runs.redeliver(d);
+        }
+    }
+    Ok((
+        path,
+        evaluation,
+        score,
+        Some(WholeVerdict {
+            delivered,
+            heuristic,
+            delivered_kept: true,
+        }),
+    ))
+}
+
+/// `(R, usable)` of a joined path on the whole product: its heuristic
+/// evaluation `e` (as the machine lays it, with one) beside the same under
+/// the Hele-Shaw model `hele_shaw` of the whole product.
+fn whole_r(
+    product: &Product,
+    hele_shaw: &Model,
+    path: &Path,
+    e: &Evaluation,
+    machine: Option<(&Profile, MachineLimits)>,
+) -> Result<(f64, bool), SplitError> {
+    let (s, score) = evaluate_whole(product, hele_shaw, path, machine)?;
+    let free = score.as_ref().is_none_or(|m| m.cost.is_free());
+    Ok((
+        e.objective.max(s.objective),
+        e.metrics.converged && s.metrics.converged && free,
+    ))
 }
 
 /// The parts' best paths joined as `joined` says (through the stitch
@@ -249,7 +342,7 @@ pub(super) fn optimize_area(
 /// The joined path on the whole product's model; with a machine, as the
 /// machine lays it: a travel-joined path carries each group's own amount
 /// per stroke, and the machine runs each stroke at its own feed laying
-/// that amount (spec/programs.md, Dispenser kinds: per-stroke amounts), as
+/// that amount (docs/programs.md, Dispenser kinds: per-stroke amounts), as
 /// each group was scored on its own.
 pub(super) fn evaluate_whole(
     product: &Product,

@@ -207,9 +207,25 @@ pub fn finish(
                 verdicts.push((r.run, c.stopped_by()));
                 checked.push(Some(c));
             }
-            // The selection stands when its program passes (the default
-            // one, or --select crosscheck's); else the best run that does.
-            if qualified[runs.best_run] || runs.select_qualified(&qualified) {
+            // The delivered path stands when its program passes (docs/
+            // optimizer.md, "Paths that hold under physics"); else the
+            // selection does (the heuristic's, or --select crosscheck's);
+            // else the best run whose program passes.
+            if let Some(d) = &runs.delivered {
+                let c = check(&d.judged.best.path)?;
+                if c.passed() {
+                    chosen = Some(c);
+                } else {
+                    verdicts.push((
+                        runs.best_run,
+                        format!("the delivered path: {}", c.stopped_by()),
+                    ));
+                }
+            }
+            if chosen.is_none()
+                && ((runs.delivered.is_none() && qualified[runs.best_run])
+                    || runs.select_qualified(&qualified))
+            {
                 chosen = checked.swap_remove(runs.best_run);
             }
         }

@@ -27,7 +27,7 @@ pub struct RunInfo<'a> {
     /// All evaluations, over all runs (and sub-areas).
     pub evaluations: usize,
     /// The best path's cross-check against the Hele-Shaw model, in words
-    /// (`spec/hele-shaw.md`), for the report.
+    /// (`docs/hele-shaw.md`), for the report.
     pub crosscheck: Option<String>,
     /// `--machine`: what the machine made of the result.
     pub machine: Option<&'a MachineOutcome>,
@@ -36,6 +36,20 @@ pub struct RunInfo<'a> {
     pub strokes: Option<Strokes>,
     /// `--from`: the path every run started from, as given.
     pub from: Option<&'a FsPath>,
+    /// The delivered path under both models (docs/optimizer.md, "Paths
+    /// that hold under physics").
+    pub delivery: Option<&'a super::delivered::Delivery>,
+}
+
+impl RunInfo<'_> {
+    /// Whether the result is usable: converged under both models with the
+    /// robust selection, under the heuristic with the others.
+    fn converged(&self, evaluation: &Evaluation) -> bool {
+        match self.delivery {
+            Some(d) if d.selection == "robust" => d.usable(),
+            _ => evaluation.metrics.converged,
+        }
+    }
 }
 
 impl RunInfo<'_> {
@@ -248,8 +262,11 @@ pub fn best_json(run: &RunInfo, optimized: &Optimized, regions: &[RegionCoverage
     };
     map.insert("product".into(), json!(run.product.name));
     map.insert("model_version".into(), json!(MODEL_VERSION));
-    map.insert("converged".into(), json!(evaluation.metrics.converged));
+    map.insert("converged".into(), json!(run.converged(evaluation)));
     map.insert("metrics".into(), evaluation_json(evaluation));
+    if let Some(d) = run.delivery {
+        map.insert("delivered".into(), d.json());
+    }
     map.insert("regions".into(), regions_json(regions));
     match optimized {
         Optimized::Whole(runs) => {
@@ -329,8 +346,9 @@ pub fn summary_json(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> V
         "model_version": MODEL_VERSION,
         "product_file": run.product_file.display().to_string(),
         "out": out_dir.display().to_string(),
-        "converged": evaluation.metrics.converged,
+        "converged": run.converged(evaluation),
         "metrics": evaluation_json(evaluation),
+        "delivered": run.delivery.map(super::delivered::Delivery::json),
         "path": strokes_json(path),
         "config": config_json(run),
         "seconds": run.seconds,
@@ -465,10 +483,23 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
         pct(m.void),
         pct(m.taboo)
     );
-    if m.converged {
+    if let Some(d) = run.delivery {
+        out += &d.text();
+    }
+    if run.converged(evaluation) {
+        let both = if run.delivery.is_some_and(|d| d.selection == "robust") {
+            " under both models"
+        } else {
+            ""
+        };
         let _ = writeln!(
             out,
-            "  converged (coverage ≥ 80 %, taboo ≤ 1 %, voids ≤ 5 %)"
+            "  converged{both} (coverage ≥ 80 %, taboo ≤ 1 %, voids ≤ 5 %)"
+        );
+    } else if run.delivery.is_some_and(|d| d.selection == "robust") {
+        let _ = writeln!(
+            out,
+            "  NOT CONVERGED: no path is usable under both models (needs coverage ≥ 80 %, taboo ≤ 1 %, voids ≤ 5 % under each); this is the best there was by R"
         );
     } else {
         let _ = writeln!(

@@ -84,7 +84,7 @@ pub struct Rendered {
 }
 
 /// `best.svg` and `report.html`: the selected path's picture, with its
-/// cooling cells left dry per region (`spec/cad.md`, "Reporting").
+/// cooling cells left dry per region (`docs/cad.md`, "Reporting").
 pub fn render(run: &RunInfo, optimized: &Optimized) -> Result<Rendered> {
     // With a machine, the pictures show the as-run path: what it lays.
     let best = Picture::new(run.product, best_scored_path(optimized))?;
@@ -218,7 +218,7 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
         (
             "model".to_string(),
             format!(
-                "spec/model.md version {} (paste that leaves the grid counts as overflow)",
+                "docs/model.md version {} (paste that leaves the grid counts as overflow)",
                 timplan::model::MODEL_VERSION
             ),
         ),
@@ -246,6 +246,9 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
     ];
     if let Some(line) = &run.crosscheck {
         lines.push(("cross-check (Hele-Shaw model)".into(), line.clone()));
+    }
+    if let Some(d) = run.delivery {
+        lines.push(("delivered path, both models".into(), d.report_line()));
     }
     if let Some(machine) = run.machine {
         lines.extend(machine.report_lines());

@@ -1,5 +1,5 @@
 //! One run from start to end, on the calling thread: its `K`, its seed, its
-//! CMA-ES phases, and what it keeps (`spec/optimizer.md`, "Runs").
+//! CMA-ES phases, and what it keeps (`docs/optimizer.md`, "Runs").
 //!
 //! Every candidate any phase evaluates is a stroke of exactly `K` segments
 //! in the window (spec, "Search space"), so the history, the budget and the
@@ -74,6 +74,7 @@
 //! `--strategy direct` is the paper's set-up; `--strategy coarse-to-fine`
 //! the default before the tour, and the study's.
 
+use super::finalists::Finalists;
 use super::{
     BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, Start, Strategy, run_seed,
 };
@@ -93,6 +94,10 @@ struct Evaluator<'a> {
     /// in parallel (see [`Evaluator::score_all`]).
     spare: Mutex<Vec<Workspace>>,
     best: Option<BestPath>,
+    /// The run's best few distinct paths, best first: the candidates that
+    /// the delivered-path selection scores under both models
+    /// (`super::finalists`).
+    finalists: Finalists,
     not_settled: usize,
     progress: &'a Progress,
 }
@@ -103,6 +108,7 @@ impl<'a> Evaluator<'a> {
             problem,
             spare: Mutex::new(vec![problem.model.workspace()]),
             best: None,
+            finalists: Finalists::default(),
             not_settled: 0,
             progress,
         }
@@ -145,18 +151,23 @@ impl<'a> Evaluator<'a> {
             // A path that lays nothing keeps the objective the model gives
             // it (all of the amount lost: cover_over = 1), but it is never
             // a best path.
-            if !path.lays_nothing()
-                && self
-                    .best
-                    .as_ref()
-                    .is_none_or(|b| value < b.evaluation.objective)
+            if path.lays_nothing() {
+                values.push(value);
+                continue;
+            }
+            let candidate = BestPath {
+                x,
+                path,
+                evaluation,
+                machine,
+            };
+            self.finalists.offer(&candidate);
+            if self
+                .best
+                .as_ref()
+                .is_none_or(|b| value < b.evaluation.objective)
             {
-                self.best = Some(BestPath {
-                    x,
-                    path,
-                    evaluation,
-                    machine,
-                });
+                self.best = Some(candidate);
             }
             values.push(value);
         }
@@ -347,6 +358,7 @@ pub fn run_one(
         not_settled: evaluator.not_settled,
         restarts,
         best: evaluator.best,
+        finalists: evaluator.finalists.into_paths(),
         history,
     })
 }
