@@ -5,8 +5,8 @@
 //! anchor"); ours, with the same budget and the default settings, must be
 //! at least as low.
 //!
-//! 8 000 evaluations take minutes on a loaded machine: run it on purpose,
-//! `cargo test --release --test optimize_quality -- --ignored`.
+//! The anchor's own budget, 8 000 evaluations, takes a few seconds of CPU
+//! in the test profile: the suite and CI run it.
 
 mod common;
 
@@ -17,7 +17,6 @@ use timplan::product::Product;
 const OPTUNA_MEDIAN: f64 = 0.0667;
 
 #[test]
-#[ignore = "8 000 evaluations: run with --ignored, in release"]
 fn median_best_objective_on_the_serpentine_fixture_is_at_most_optunas() {
     let file = common::fixtures_dir().join("02-serpentine-screw-holes/product.toml");
     let product = Product::load(&file).unwrap();

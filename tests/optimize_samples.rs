@@ -5,12 +5,19 @@
 //! through its stitch point, the two-pad sample's one stroke per pad.
 //!
 //! 16 000 evaluations per sample: run on purpose, in release,
-//! `cargo test --release --test optimize_samples -- --ignored`.
+//! `cargo test --release --test optimize_samples -- --ignored`. The suite
+//! (and CI) runs every sample at a budget it can wait for, 4 runs × 400
+//! evaluations, and asks the same of it: a delivered path usable under
+//! both models (`docs/optimizer.md`, "Paths that hold under physics").
 
 use std::path::PathBuf;
 use std::process::Command;
 
 fn optimize_sample(name: &str) -> serde_json::Value {
+    optimize_sample_with(name, &[])
+}
+
+fn optimize_sample_with(name: &str, budget: &[&str]) -> serde_json::Value {
     let product = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("samples")
         .join(name);
@@ -24,6 +31,7 @@ fn optimize_sample(name: &str) -> serde_json::Value {
             "--out",
         ])
         .arg(out.path())
+        .args(budget)
         .output()
         .unwrap();
     assert_eq!(
@@ -49,6 +57,33 @@ fn assert_converged(name: &str, summary: &serde_json::Value) {
     assert_eq!(summary["converged"], true);
 }
 
+/// CI's budget: 4 runs × 400 evaluations (about 17 s for all seven
+/// samples in release on two cores).
+const CI_BUDGET: [&str; 4] = ["--runs", "4", "--evals", "400"];
+
+#[test]
+fn every_sample_at_ci_budget_delivers_a_path_usable_under_both_models() {
+    for name in [
+        "a-ecu-pad.toml",
+        "b-power-module.toml",
+        "c-l-shape.toml",
+        "d-inverter-strip.toml",
+        "e-split.toml",
+        "f-dxf-baseplate.toml",
+        "g-igbt-two-pads.toml",
+    ] {
+        let summary = optimize_sample_with(name, &CI_BUDGET);
+        assert_converged(name, &summary);
+        let d = &summary["delivered"];
+        assert_eq!(d["usable"], true, "{name}: {d}");
+        for model in ["heuristic", "hele_shaw"] {
+            let m = &d[model];
+            assert_eq!(m["converged"], true, "{name} under {model}: {m}");
+            assert!(m["void"].as_f64().unwrap() <= 0.005, "{name} under {model}: {m}");
+        }
+    }
+}
+
 #[test]
 #[ignore = "16 000 evaluations per sample: run with --ignored, in release"]
 fn every_single_area_sample_gives_a_converged_path() {
@@ -60,7 +95,8 @@ fn every_single_area_sample_gives_a_converged_path() {
     ] {
         let summary = optimize_sample(name);
         assert_converged(name, &summary);
-        assert_eq!(summary["evals"], 16 * 1000);
+        // The runs' budget and the delivered path's polish (5 % of it).
+        assert_eq!(summary["evals"], 16 * 1000 + 800);
     }
 }
 
