@@ -73,7 +73,10 @@ fn a_group_is_scored_on_the_whole_products_cells() {
         }
         for o in origin {
             let k = o / cell;
-            assert!((k - k.round()).abs() < 1e-9, "origin {origin:?} off the grid");
+            assert!(
+                (k - k.round()).abs() < 1e-9,
+                "origin {origin:?} off the grid"
+            );
         }
     }
     // Both kinds of stroke were seen: some touch a partial cell.

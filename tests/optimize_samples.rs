@@ -79,7 +79,10 @@ fn every_sample_at_ci_budget_delivers_a_path_usable_under_both_models() {
         for model in ["heuristic", "hele_shaw"] {
             let m = &d[model];
             assert_eq!(m["converged"], true, "{name} under {model}: {m}");
-            assert!(m["void"].as_f64().unwrap() <= 0.005, "{name} under {model}: {m}");
+            assert!(
+                m["void"].as_f64().unwrap() <= 0.005,
+                "{name} under {model}: {m}"
+            );
         }
     }
 }

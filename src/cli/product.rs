@@ -35,6 +35,11 @@ struct FromDxfArgs {
     /// Layers of taboo zones.
     #[arg(long, num_args = 1..)]
     taboo: Vec<String>,
+    /// Layers whose regions are through-holes that let air out (docs/
+    /// model.md §1, Vents): their taboo zones are vents, and so are their
+    /// cooling regions' holes.
+    #[arg(long, num_args = 1..)]
+    vent: Vec<String>,
     /// The dispense gap (mm).
     #[arg(long)]
     gap: f64,
@@ -106,6 +111,7 @@ fn from_dxf(args: FromDxfArgs) -> Result<Outcome> {
     let map = DrawingMap {
         cooling: args.cooling.clone(),
         taboo: args.taboo.clone(),
+        vent: args.vent.clone(),
         origin: args.origin.as_ref().map(|o| [o[0], o[1]]),
         margin_mm: args.margin,
     };

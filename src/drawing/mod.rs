@@ -13,7 +13,7 @@
 
 mod expert;
 mod flatten;
-mod glob;
+pub mod glob;
 mod rings;
 mod spline;
 

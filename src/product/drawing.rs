@@ -40,6 +40,9 @@ pub(super) struct Drawn {
 pub struct DrawingMap {
     pub cooling: Vec<String>,
     pub taboo: Vec<String>,
+    /// Layers whose regions are vents (`docs/model.md §1`): their taboo
+    /// zones let air out, and so do their cooling regions' holes.
+    pub vent: Vec<String>,
     /// Drawing coordinates (drawing units) of the domain's origin.
     pub origin: Option<Point>,
     pub margin_mm: f64,
@@ -59,7 +62,9 @@ pub(super) fn read(
     first_index: [usize; 2],
 ) -> Result<Drawn, ProductError> {
     let src = t.src;
-    t.check_keys(&["file", "cooling", "taboo", "origin", "units", "margin"])?;
+    t.check_keys(&[
+        "file", "cooling", "taboo", "vent", "origin", "units", "margin",
+    ])?;
     let file_field = t.require("file")?;
     let file = file_field.string(src)?;
     let path = FsPath::new(src.file)
@@ -95,6 +100,7 @@ pub(super) fn read(
     let map = DrawingMap {
         cooling: layers("cooling")?,
         taboo: layers("taboo")?,
+        vent: layers("vent")?,
         origin: t.get("origin").map(|f| f.point(src)).transpose()?,
         margin_mm: match t.get("margin") {
             Some(field) => {
@@ -266,7 +272,12 @@ fn regions_in(
         )
         .map_err(RegionError::Drawing)?;
         for (i, d) in drawn.into_iter().enumerate() {
-            out[k].push(to_region(drawing, d, kind, i, origin_mm)?);
+            let vent = map
+                .vent
+                .iter()
+                .any(|g| crate::drawing::glob::layer_matches(g, &d.source.layer));
+            let region = to_region(drawing, d, kind, i, origin_mm)?;
+            out[k].push(Region { vent, ..region });
         }
     }
     let [cooling, taboo] = out;

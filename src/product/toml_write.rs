@@ -55,6 +55,14 @@ fn region_toml(region: &Region) -> String {
             }
         }
     }
+    if region.vent {
+        // docs/model.md §1, Vents: a taboo zone vents itself, a cooling
+        // region through its holes.
+        out += match region.kind {
+            crate::product::RegionKind::Taboo => "vent = true\n",
+            crate::product::RegionKind::Cooling => "vent_holes = true\n",
+        };
+    }
     out
 }
 

@@ -151,6 +151,30 @@ pub fn outline_layer(regions: &[Region], colour: Rgb, width_mm: f64) -> Group {
     layer
 }
 
+/// The vents among `regions` (taboo zones that vent, and the holes of
+/// cooling regions whose holes do), outlined dashed in [`VENT_EDGE`].
+pub fn vent_layer(regions: &[Region], width_mm: f64) -> Group {
+    let mut layer = Group::new()
+        .set("fill", "none")
+        .set("stroke", super::style::VENT_EDGE.hex())
+        .set("stroke-width", mm(2.0 * width_mm))
+        .set(
+            "stroke-dasharray",
+            format!("{} {}", mm(6.0 * width_mm), mm(3.0 * width_mm)),
+        )
+        .set("stroke-linejoin", "round");
+    for region in regions.iter().filter(|r| r.vent) {
+        let rings: Vec<&[crate::geom::Point]> = match region.kind {
+            crate::product::RegionKind::Taboo => vec![region.outer.as_slice()],
+            crate::product::RegionKind::Cooling => {
+                region.holes.iter().map(|h| h.as_slice()).collect()
+            }
+        };
+        layer = layer.add(SvgPath::new().set("d", rings_d(rings.into_iter())));
+    }
+    layer
+}
+
 /// A text label at page `(x, y)` px; `anchor` is `start`, `middle` or `end`.
 pub fn label(x: f64, y: f64, text: &str, size_px: f64, anchor: &str) -> Text {
     Text::new(text)

@@ -80,6 +80,8 @@ fn outlines(scene: &Scene, frame: &Frame, px_wide: f64) -> Group {
     Group::new()
         .add(outline_layer(scene.cooling_regions, COOLING_EDGE, w))
         .add(outline_layer(scene.taboo_regions, TABOO_EDGE, w))
+        .add(super::frame::vent_layer(scene.cooling_regions, w))
+        .add(super::frame::vent_layer(scene.taboo_regions, w))
 }
 
 /// The domain's edge, dashed, where the grid sticks out past it.

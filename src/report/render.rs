@@ -358,6 +358,14 @@ fn legend_keys(scene: &Scene) -> Vec<(Rgb, &'static str)> {
     if !scene.taboo_regions.is_empty() || scene.tab.iter().any(|t| *t > 0.0) {
         keys.push((TABOO, "taboo zone"));
     }
+    if scene
+        .taboo_regions
+        .iter()
+        .chain(scene.cooling_regions)
+        .any(|r| r.vent)
+    {
+        keys.push((super::style::VENT_EDGE, "vent (dashed: air escapes)"));
+    }
     let [x0, y0, x1, y1] = scene.view_mm();
     let [w, h] = scene.grid_extent_mm();
     if x0 < 0.0 || y0 < 0.0 || x1 > w || y1 > h {

@@ -32,6 +32,10 @@ pub const COOLING: Rgb = Rgb(76, 175, 80);
 pub const TABOO: Rgb = Rgb(211, 47, 47);
 pub const COOLING_EDGE: Rgb = Rgb(27, 94, 32);
 pub const TABOO_EDGE: Rgb = Rgb(127, 0, 0);
+/// Vents (through-holes that let air out: `docs/model.md §1`), outlined
+/// dashed in blue over their own fill, so that a vented screw hole is told
+/// from a closed one at a glance.
+pub const VENT_EDGE: Rgb = Rgb(21, 101, 192);
 /// The bead of material as laid (light yellow) and its rim.
 pub const BEAD: Rgb = Rgb(255, 241, 118);
 pub const BEAD_EDGE: Rgb = Rgb(158, 125, 0);

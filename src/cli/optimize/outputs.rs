@@ -410,7 +410,12 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
         run.evaluations as f64 / run.seconds.max(1e-9)
     );
     for (area, runs) in each_area(optimized) {
-        let best = runs.best();
+        // The runs' own best by the heuristic (the delivered path may come
+        // from another run, or from the polish: the delivered line says).
+        let best = match (&runs.delivered, runs.ranked().first()) {
+            (Some(_), Some(&i)) => &runs.runs[i],
+            _ => runs.best(),
+        };
         let converged = runs.runs.iter().filter(|r| r.converged()).count();
         let label = match optimized {
             Optimized::Split(split) => area.map_or_else(String::new, |a| split.label(a) + ": "),
