@@ -47,8 +47,11 @@ pub struct Pressure {
     stack: Vec<usize>,
     component: Vec<usize>,
     listed: Vec<bool>,
-    /// Total excess of the last warm start (to scale it to the next).
-    last_excess: f64,
+    /// The pressure of the last gap's first round (the warm start of the
+    /// next gap's first round), zero outside the cells full then.
+    phi_first: Vec<f64>,
+    /// The capacity of the last round (a new one starts a gap).
+    last_capacity: f64,
     /// Rows `[lo, hi)` (as cell indices) that have held full cells since
     /// the last reset; every buffer is zero outside them.
     lo: usize,
@@ -157,7 +160,8 @@ impl Pressure {
             stack: Vec::with_capacity(n),
             component: Vec::with_capacity(n),
             listed: vec![false; n],
-            last_excess: 0.0,
+            phi_first: vec![0.0; n],
+            last_capacity: f64::NAN,
             lo: n,
             hi: 0,
             stats: SolveStats::default(),
@@ -186,6 +190,7 @@ impl Pressure {
         if lo < hi {
             for buf in [
                 &mut self.phi,
+                &mut self.phi_first,
                 &mut self.b,
                 &mut self.r,
                 &mut self.z,
@@ -200,7 +205,7 @@ impl Pressure {
         }
         self.lo = self.phi.len();
         self.hi = 0;
-        self.last_excess = 0.0;
+        self.last_capacity = f64::NAN;
         self.stats = SolveStats::default();
     }
 
@@ -237,12 +242,10 @@ impl Pressure {
             self.open_faces[p] = 0.0;
             self.inv_open_faces[p] = 0.0;
         }
-        let mut excess = 0.0;
         for &p in cells.senders {
             let e = v[p] - capacity;
             v[p] = capacity;
             self.b[p] = e;
-            excess += e;
         }
         self.mark_yielding_voids(cells);
         let receiver =
@@ -256,19 +259,26 @@ impl Pressure {
             self.open_faces[p] = faces;
             self.inv_open_faces[p] = 1.0 / faces;
         }
-        // Warm start: last round's pressure, zero where a cell is no longer
-        // full, scaled to this round's excess.
-        let scale = if self.last_excess > 0.0 {
-            excess / self.last_excess
+        // Warm start, zero where a cell is not full (the solve scales it):
+        // in a gap's first round every full cell sends, as in the last
+        // gap's first round, so that round's pressure; in a later round,
+        // the last round's.
+        let first_round = capacity != self.last_capacity;
+        self.last_capacity = capacity;
+        if first_round {
+            for p in lo..hi {
+                self.phi[p] = self.phi_first[p] * self.mask[p];
+            }
         } else {
-            0.0
-        };
-        for p in lo..hi {
-            self.phi[p] *= scale * self.mask[p];
+            for p in lo..hi {
+                self.phi[p] *= self.mask[p];
+            }
         }
-        self.last_excess = excess;
         let start = self.recorded.is_some().then(|| self.phi[lo..hi].to_vec());
         self.solve(lo, hi);
+        if first_round {
+            self.phi_first[lo..hi].copy_from_slice(&self.phi[lo..hi]);
+        }
         if let (Some(recorded), Some(start)) = (&mut self.recorded, start) {
             recorded.push(System {
                 w,
@@ -368,26 +378,30 @@ impl Pressure {
             // SAFETY: the CPU has AVX2 (`avx2`, detected at construction).
             return unsafe { self.solve_avx2(lo, hi) };
         }
-        self.solve_on_any_cpu(lo, hi)
+        self.solve_with_kernels::<false>(lo, hi)
     }
 
-    /// [`Pressure::solve`] compiled for AVX2: four lanes a vector instead
-    /// of two. The same additions and products in the same order (no fused
-    /// multiply-add), so the same bits.
+    /// [`Pressure::solve`] with the AVX2 kernels: four lanes a vector
+    /// instead of one. The same additions and products in the same order
+    /// (no fused multiply-add), so the same bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn solve_avx2(&mut self, lo: usize, hi: usize) {
-        self.solve_on_any_cpu(lo, hi)
+        self.solve_with_kernels::<true>(lo, hi)
     }
 
     #[inline(always)]
-    fn solve_on_any_cpu(&mut self, lo: usize, hi: usize) {
+    fn solve_with_kernels<const AVX2: bool>(&mut self, lo: usize, hi: usize) {
         self.stats.solves += 1;
         let w = self.w;
-        let b_norm2 = dot(&self.b[lo..hi], &self.b[lo..hi]);
+        let n = hi - lo;
+        let b = &self.b[lo..hi];
+        let (b_norm2, _) = kernels::dot2::<AVX2>(b, b, b);
         let tol2 = TOLERANCE * TOLERANCE * b_norm2;
-        // r = b − Aφ, z = M⁻¹r, d = z.
-        apply(
+        // The warm start `x` in `phi`, scaled by the α that minimises
+        // ‖b − αAx‖ (so the start is never worse than zero): q = Ax,
+        // φ = αx, r = b − αq, z = M⁻¹r, d = z.
+        kernels::apply_dot::<AVX2>(
             w,
             lo,
             hi,
@@ -396,19 +410,35 @@ impl Pressure {
             &self.phi,
             &mut self.q,
         );
-        for p in lo..hi {
-            self.r[p] = self.b[p] - self.q[p];
-            self.z[p] = self.r[p] * self.inv_open_faces[p];
-            self.d[p] = self.z[p];
+        let (qb, qq) = kernels::dot2::<AVX2>(&self.q[lo..hi], &self.b[lo..hi], &self.q[lo..hi]);
+        let scale = if qq > 0.0 { qb / qq } else { 0.0 };
+        {
+            let (phi, r, z, d) = (
+                &mut self.phi[lo..hi],
+                &mut self.r[lo..hi],
+                &mut self.z[lo..hi],
+                &mut self.d[lo..hi],
+            );
+            let (b, q, m) = (
+                &self.b[lo..hi],
+                &self.q[lo..hi],
+                &self.inv_open_faces[lo..hi],
+            );
+            for i in 0..n {
+                phi[i] *= scale;
+                r[i] = b[i] - scale * q[i];
+                z[i] = r[i] * m[i];
+                d[i] = z[i];
+            }
         }
-        let mut rz = dot(&self.r[lo..hi], &self.z[lo..hi]);
-        let mut rr = dot(&self.r[lo..hi], &self.r[lo..hi]);
+        let (mut rr, mut rz) =
+            kernels::dot2::<AVX2>(&self.r[lo..hi], &self.r[lo..hi], &self.z[lo..hi]);
         // Far more than CG needs in exact arithmetic (one per unknown).
-        let max_iterations = 4 * (hi - lo) + 100;
+        let max_iterations = 4 * n + 100;
         let mut iterations = 0;
         while rr > tol2 && iterations < max_iterations {
             iterations += 1;
-            apply(
+            let dq = kernels::apply_dot::<AVX2>(
                 w,
                 lo,
                 hi,
@@ -417,32 +447,25 @@ impl Pressure {
                 &self.d,
                 &mut self.q,
             );
-            let dq = dot(&self.d[lo..hi], &self.q[lo..hi]);
             if dq <= 0.0 {
                 break; // d = 0: nothing left to reduce
             }
             let alpha = rz / dq;
-            let (phi, r, z) = (
+            // φ += αd, r −= αq, z = M⁻¹r, and r·r, r·z in the same pass.
+            let rz_next;
+            (rr, rz_next) = kernels::update::<AVX2>(
+                alpha,
                 &mut self.phi[lo..hi],
                 &mut self.r[lo..hi],
                 &mut self.z[lo..hi],
-            );
-            let (d, q, m) = (
                 &self.d[lo..hi],
                 &self.q[lo..hi],
                 &self.inv_open_faces[lo..hi],
             );
-            for i in 0..phi.len() {
-                phi[i] += alpha * d[i];
-                r[i] -= alpha * q[i];
-                z[i] = r[i] * m[i];
-            }
-            rr = dot(r, r);
-            let rz_next = dot(r, z);
             let beta = rz_next / rz;
             rz = rz_next;
-            let d = &mut self.d[lo..hi];
-            for i in 0..d.len() {
+            let (d, z) = (&mut self.d[lo..hi], &self.z[lo..hi]);
+            for i in 0..n {
                 d[i] = z[i] + beta * d[i];
             }
         }
@@ -460,39 +483,208 @@ fn has_avx2() -> bool {
     false
 }
 
-/// `y = A x` on rows `[lo, hi)`: `open_faces·x − mask·(sum of the four
-/// neighbours)`, which is the spec's operator because `x` is zero outside
-/// the full cells.
-#[inline(always)]
-fn apply(w: usize, lo: usize, hi: usize, faces: &[f64], mask: &[f64], x: &[f64], y: &mut [f64]) {
-    let n = hi - lo;
-    let (left, right) = (&x[lo - 1..hi - 1], &x[lo + 1..hi + 1]);
-    let (below, above) = (&x[lo - w..hi - w], &x[lo + w..hi + w]);
-    let (centre, faces, mask, y) = (&x[lo..hi], &faces[lo..hi], &mask[lo..hi], &mut y[lo..hi]);
-    for i in 0..n {
-        let around = (left[i] + right[i]) + (below[i] + above[i]);
-        y[i] = faces[i] * centre[i] - mask[i] * around;
-    }
-}
+/// The loops of the solve that sum. A sum runs in eight interleaved
+/// accumulators (two AVX2 vectors: independent additions that hide their
+/// latency), element `i` into lane `i % 8`, added up at the end in a fixed
+/// tree and then the elements past the last whole eight in order. The
+/// portable kernels do the very same operations one lane at a time, so
+/// both give the same bits.
+mod kernels {
+    const LANES: usize = 8;
 
-/// `a · b` in four interleaved sums (a fixed order: the same bits on
-/// every run), so that it vectorises.
-#[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut s = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            s[k] += x[k] * y[k];
-        }
+    /// The lanes added up: `(s_k + s_{k+4})` as one vector, then
+    /// `(c_0 + c_2) + (c_1 + c_3)`.
+    #[inline(always)]
+    fn fold(s: &[f64; LANES]) -> f64 {
+        let c = [s[0] + s[4], s[1] + s[5], s[2] + s[6], s[3] + s[7]];
+        (c[0] + c[2]) + (c[1] + c[3])
     }
-    (s[0] + s[1]) + (s[2] + s[3]) + tail
+
+    /// `y = A x` on rows `[lo, hi)` (`open_faces·x − mask·(sum of the four
+    /// neighbours)`, which is the spec's operator because `x` is zero
+    /// outside the full cells); returns `x · y`.
+    #[inline(always)]
+    pub fn apply_dot<const AVX2: bool>(
+        w: usize,
+        lo: usize,
+        hi: usize,
+        faces: &[f64],
+        mask: &[f64],
+        x: &[f64],
+        y: &mut [f64],
+    ) -> f64 {
+        let n = hi - lo;
+        let (left, right) = (&x[lo - 1..hi - 1], &x[lo + 1..hi + 1]);
+        let (below, above) = (&x[lo - w..hi - w], &x[lo + w..hi + w]);
+        let (centre, faces, mask, y) = (&x[lo..hi], &faces[lo..hi], &mask[lo..hi], &mut y[lo..hi]);
+        let whole = n / LANES * LANES;
+        let mut s = [0.0; LANES];
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: AVX2 is there (the caller's `AVX2`); every access
+            // is below `whole ≤ n`, the length of every slice.
+            unsafe {
+                use std::arch::x86_64::*;
+                let mut acc = [_mm256_setzero_pd(); 2];
+                let mut i = 0;
+                while i < whole {
+                    for (h, a) in acc.iter_mut().enumerate() {
+                        let j = i + 4 * h;
+                        let around = _mm256_add_pd(
+                            _mm256_add_pd(
+                                _mm256_loadu_pd(left.as_ptr().add(j)),
+                                _mm256_loadu_pd(right.as_ptr().add(j)),
+                            ),
+                            _mm256_add_pd(
+                                _mm256_loadu_pd(below.as_ptr().add(j)),
+                                _mm256_loadu_pd(above.as_ptr().add(j)),
+                            ),
+                        );
+                        let c = _mm256_loadu_pd(centre.as_ptr().add(j));
+                        let yv = _mm256_sub_pd(
+                            _mm256_mul_pd(_mm256_loadu_pd(faces.as_ptr().add(j)), c),
+                            _mm256_mul_pd(_mm256_loadu_pd(mask.as_ptr().add(j)), around),
+                        );
+                        _mm256_storeu_pd(y.as_mut_ptr().add(j), yv);
+                        *a = _mm256_add_pd(*a, _mm256_mul_pd(c, yv));
+                    }
+                    i += LANES;
+                }
+                _mm256_storeu_pd(s.as_mut_ptr(), acc[0]);
+                _mm256_storeu_pd(s.as_mut_ptr().add(4), acc[1]);
+            }
+        }
+        if !AVX2 || cfg!(not(target_arch = "x86_64")) {
+            for i in 0..whole {
+                let around = (left[i] + right[i]) + (below[i] + above[i]);
+                y[i] = faces[i] * centre[i] - mask[i] * around;
+                s[i % LANES] += centre[i] * y[i];
+            }
+        }
+        let mut tail = 0.0;
+        for i in whole..n {
+            let around = (left[i] + right[i]) + (below[i] + above[i]);
+            y[i] = faces[i] * centre[i] - mask[i] * around;
+            tail += centre[i] * y[i];
+        }
+        fold(&s) + tail
+    }
+
+    /// `φ += αd`, `r −= αq`, `z = m·r`; returns `(r · r, r · z)`.
+    #[inline(always)]
+    pub fn update<const AVX2: bool>(
+        alpha: f64,
+        phi: &mut [f64],
+        r: &mut [f64],
+        z: &mut [f64],
+        d: &[f64],
+        q: &[f64],
+        m: &[f64],
+    ) -> (f64, f64) {
+        let n = phi.len();
+        let (r, z, d, q, m) = (&mut r[..n], &mut z[..n], &d[..n], &q[..n], &m[..n]);
+        let whole = n / LANES * LANES;
+        let (mut s, mut t) = ([0.0; LANES], [0.0; LANES]);
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: as in `apply_dot`.
+            unsafe {
+                use std::arch::x86_64::*;
+                let al = _mm256_set1_pd(alpha);
+                let mut acc_s = [_mm256_setzero_pd(); 2];
+                let mut acc_t = [_mm256_setzero_pd(); 2];
+                let mut i = 0;
+                while i < whole {
+                    for h in 0..2 {
+                        let j = i + 4 * h;
+                        let pv = _mm256_add_pd(
+                            _mm256_loadu_pd(phi.as_ptr().add(j)),
+                            _mm256_mul_pd(al, _mm256_loadu_pd(d.as_ptr().add(j))),
+                        );
+                        _mm256_storeu_pd(phi.as_mut_ptr().add(j), pv);
+                        let rv = _mm256_sub_pd(
+                            _mm256_loadu_pd(r.as_ptr().add(j)),
+                            _mm256_mul_pd(al, _mm256_loadu_pd(q.as_ptr().add(j))),
+                        );
+                        _mm256_storeu_pd(r.as_mut_ptr().add(j), rv);
+                        let zv = _mm256_mul_pd(rv, _mm256_loadu_pd(m.as_ptr().add(j)));
+                        _mm256_storeu_pd(z.as_mut_ptr().add(j), zv);
+                        acc_s[h] = _mm256_add_pd(acc_s[h], _mm256_mul_pd(rv, rv));
+                        acc_t[h] = _mm256_add_pd(acc_t[h], _mm256_mul_pd(rv, zv));
+                    }
+                    i += LANES;
+                }
+                _mm256_storeu_pd(s.as_mut_ptr(), acc_s[0]);
+                _mm256_storeu_pd(s.as_mut_ptr().add(4), acc_s[1]);
+                _mm256_storeu_pd(t.as_mut_ptr(), acc_t[0]);
+                _mm256_storeu_pd(t.as_mut_ptr().add(4), acc_t[1]);
+            }
+        }
+        if !AVX2 || cfg!(not(target_arch = "x86_64")) {
+            for i in 0..whole {
+                phi[i] += alpha * d[i];
+                r[i] -= alpha * q[i];
+                z[i] = r[i] * m[i];
+                s[i % LANES] += r[i] * r[i];
+                t[i % LANES] += r[i] * z[i];
+            }
+        }
+        let (mut s_tail, mut t_tail) = (0.0, 0.0);
+        for i in whole..n {
+            phi[i] += alpha * d[i];
+            r[i] -= alpha * q[i];
+            z[i] = r[i] * m[i];
+            s_tail += r[i] * r[i];
+            t_tail += r[i] * z[i];
+        }
+        (fold(&s) + s_tail, fold(&t) + t_tail)
+    }
+
+    /// `(a · b, a · c)`.
+    #[inline(always)]
+    pub fn dot2<const AVX2: bool>(a: &[f64], b: &[f64], c: &[f64]) -> (f64, f64) {
+        let n = a.len();
+        let (b, c) = (&b[..n], &c[..n]);
+        let whole = n / LANES * LANES;
+        let (mut s, mut t) = ([0.0; LANES], [0.0; LANES]);
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: as in `apply_dot`.
+            unsafe {
+                use std::arch::x86_64::*;
+                let mut acc_s = [_mm256_setzero_pd(); 2];
+                let mut acc_t = [_mm256_setzero_pd(); 2];
+                let mut i = 0;
+                while i < whole {
+                    for h in 0..2 {
+                        let j = i + 4 * h;
+                        let av = _mm256_loadu_pd(a.as_ptr().add(j));
+                        let bv = _mm256_loadu_pd(b.as_ptr().add(j));
+                        let cv = _mm256_loadu_pd(c.as_ptr().add(j));
+                        acc_s[h] = _mm256_add_pd(acc_s[h], _mm256_mul_pd(av, bv));
+                        acc_t[h] = _mm256_add_pd(acc_t[h], _mm256_mul_pd(av, cv));
+                    }
+                    i += LANES;
+                }
+                _mm256_storeu_pd(s.as_mut_ptr(), acc_s[0]);
+                _mm256_storeu_pd(s.as_mut_ptr().add(4), acc_s[1]);
+                _mm256_storeu_pd(t.as_mut_ptr(), acc_t[0]);
+                _mm256_storeu_pd(t.as_mut_ptr().add(4), acc_t[1]);
+            }
+        }
+        if !AVX2 || cfg!(not(target_arch = "x86_64")) {
+            for i in 0..whole {
+                s[i % LANES] += a[i] * b[i];
+                t[i % LANES] += a[i] * c[i];
+            }
+        }
+        let (mut s_tail, mut t_tail) = (0.0, 0.0);
+        for i in whole..n {
+            s_tail += a[i] * b[i];
+            t_tail += a[i] * c[i];
+        }
+        (fold(&s) + s_tail, fold(&t) + t_tail)
+    }
 }
 
 #[cfg(test)]
