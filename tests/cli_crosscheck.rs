@@ -66,7 +66,7 @@ fn bench_and_render_take_the_model() {
     );
     let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(got["model"], "hele-shaw");
-    assert!(got["work_per_eval"]["cg_iterations"].as_u64().unwrap() > 0);
+    assert!(got["work_per_eval"]["pressure_solves"].as_u64().unwrap() > 0);
     let dir = tempfile::tempdir().unwrap();
     let svg = dir.path().join("hs.svg");
     let svg = svg.to_str().unwrap();

@@ -23,6 +23,17 @@ pub struct SolveStats {
     pub iterations: u64,
 }
 
+/// Which pressure solver runs (to compare them on the same systems).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Solver {
+    /// The direct solve (CG only checks its residual, and improves it
+    /// where it falls short of the tolerance).
+    #[default]
+    Direct,
+    /// Jacobi-preconditioned CG from the warm start.
+    Cg,
+}
+
 /// The pressure solver's buffers for one padded grid.
 #[derive(Debug, Clone, Default)]
 pub struct Pressure {
@@ -59,6 +70,10 @@ pub struct Pressure {
     pub stats: SolveStats,
     /// The CPU has AVX2 (see [`Pressure::solve`]).
     avx2: bool,
+    /// The direct solve, tried first.
+    envelope: Envelope,
+    /// Which solver runs (see [`Solver`]).
+    pub solver: Solver,
     /// The systems solved, when recording (the solver benchmark); `None`
     /// otherwise, so the model's loop allocates nothing.
     recorded: Option<Vec<System>>,
@@ -166,6 +181,8 @@ impl Pressure {
             hi: 0,
             stats: SolveStats::default(),
             avx2: has_avx2(),
+            envelope: Envelope::new(n),
+            solver: Solver::default(),
             recorded: None,
         }
     }
@@ -395,6 +412,18 @@ impl Pressure {
         self.stats.solves += 1;
         let w = self.w;
         let n = hi - lo;
+        // The direct solve; conjugate gradient then only checks (and, if
+        // ever needed, improves) its residual.
+        if self.solver != Solver::Cg {
+            self.envelope.solve(
+                w,
+                (lo, hi),
+                &self.open_faces,
+                &self.mask,
+                &self.b,
+                &mut self.phi,
+            );
+        }
         let b = &self.b[lo..hi];
         let (b_norm2, _) = kernels::dot2::<AVX2>(b, b, b);
         let tol2 = TOLERANCE * TOLERANCE * b_norm2;
@@ -471,6 +500,176 @@ impl Pressure {
         }
         self.stats.iterations += iterations as u64;
     }
+}
+
+/// Most matrix entries the direct solve keeps (8 MB); a system whose
+/// envelope is larger is left to conjugate gradient alone.
+const ENVELOPE_BUDGET: usize = 1 << 20;
+
+/// A direct solve of the pressure system: the unknowns numbered along the
+/// grid's shorter side (so a cell's neighbours are at most that side's
+/// length away in the numbering), and a Cholesky factor kept in its
+/// envelope (row `i` from its first neighbour `first[i]` to the diagonal;
+/// Cholesky fills no entry outside it).
+#[derive(Debug, Clone, Default)]
+struct Envelope {
+    /// The full cells in solve order.
+    order: Vec<usize>,
+    /// The number of each full cell in `order` (other cells: stale).
+    number: Vec<u32>,
+    /// Per unknown: first column of its row, and where the row starts in
+    /// `factor`.
+    first: Vec<usize>,
+    start: Vec<usize>,
+    /// `1 / L_ii`.
+    inv_diag: Vec<f64>,
+    /// The right-hand side, then the solution, in solve order.
+    y: Vec<f64>,
+    factor: Vec<f64>,
+}
+
+impl Envelope {
+    fn new(cells: usize) -> Envelope {
+        Envelope {
+            order: Vec::with_capacity(cells),
+            number: vec![0; cells],
+            first: Vec::with_capacity(cells),
+            start: Vec::with_capacity(cells + 1),
+            inv_diag: Vec::with_capacity(cells),
+            y: Vec::with_capacity(cells),
+            factor: Vec::with_capacity(ENVELOPE_BUDGET),
+        }
+    }
+
+    /// Solves `Aφ = b` on rows `[lo, hi)` into `phi` (zero off the
+    /// unknowns). Returns false, with `phi` untouched, if the factor
+    /// would not fit the budget or a pivot is not positive.
+    #[inline(always)]
+    fn solve(
+        &mut self,
+        w: usize,
+        (lo, hi): (usize, usize),
+        faces: &[f64],
+        mask: &[f64],
+        b: &[f64],
+        phi: &mut [f64],
+    ) -> bool {
+        // Number the unknowns along the shorter side of the rows' box.
+        self.order.clear();
+        let rows = (hi - lo) / w;
+        if rows <= w {
+            for x in 0..w {
+                for p in (lo + x..hi).step_by(w) {
+                    if mask[p] != 0.0 {
+                        self.order.push(p);
+                    }
+                }
+            }
+        } else {
+            self.order.extend((lo..hi).filter(|&p| mask[p] != 0.0));
+        }
+        let n = self.order.len();
+        for (i, &p) in self.order.iter().enumerate() {
+            self.number[p] = i as u32;
+        }
+        self.first.clear();
+        self.start.clear();
+        let mut size = 0;
+        for (i, &p) in self.order.iter().enumerate() {
+            let mut f = i;
+            for q in [p - 1, p + 1, p - w, p + w] {
+                if mask[q] != 0.0 {
+                    f = f.min(self.number[q] as usize);
+                }
+            }
+            self.first.push(f);
+            self.start.push(size);
+            size += i - f + 1;
+        }
+        if size > self.factor.capacity() {
+            return false;
+        }
+        self.start.push(size);
+        self.factor.clear();
+        self.factor.resize(size, 0.0);
+        // The lower triangle of A in the envelope.
+        for (i, &p) in self.order.iter().enumerate() {
+            let (f, s) = (self.first[i], self.start[i]);
+            self.factor[s + i - f] = faces[p];
+            for q in [p - 1, p + 1, p - w, p + w] {
+                if mask[q] != 0.0 {
+                    let j = self.number[q] as usize;
+                    if j < i {
+                        self.factor[s + j - f] = -1.0;
+                    }
+                }
+            }
+        }
+        // Row-by-row Cholesky: L_ij = (A_ij − Σ_k L_ik L_jk) / L_jj over
+        // the columns both rows hold.
+        self.inv_diag.clear();
+        for i in 0..n {
+            let (fi, si) = (self.first[i], self.start[i]);
+            let (done, row) = self.factor.split_at_mut(si);
+            let row = &mut row[..i - fi + 1];
+            for j in fi..i {
+                let (fj, sj) = (self.first[j], self.start[j]);
+                let k0 = fi.max(fj);
+                let s = dot4(&row[k0 - fi..j - fi], &done[sj + k0 - fj..sj + j - fj]);
+                row[j - fi] = (row[j - fi] - s) * self.inv_diag[j];
+            }
+            let off = &row[..i - fi];
+            let pivot = row[i - fi] - dot4(off, off);
+            if !(pivot > 0.0) {
+                return false;
+            }
+            let l = pivot.sqrt();
+            row[i - fi] = l;
+            self.inv_diag.push(1.0 / l);
+        }
+        // L y = b, then Lᵀ φ = y.
+        self.y.clear();
+        for i in 0..n {
+            let (fi, si) = (self.first[i], self.start[i]);
+            let s = dot4(&self.factor[si..si + i - fi], &self.y[fi..i]);
+            let yi = (b[self.order[i]] - s) * self.inv_diag[i];
+            self.y.push(yi);
+        }
+        for i in (0..n).rev() {
+            let (fi, si) = (self.first[i], self.start[i]);
+            let x = self.y[i] * self.inv_diag[i];
+            self.y[i] = x;
+            let (y, row) = (&mut self.y[fi..i], &self.factor[si..si + i - fi]);
+            for k in 0..y.len() {
+                y[k] -= row[k] * x;
+            }
+        }
+        for (i, &p) in self.order.iter().enumerate() {
+            phi[p] = self.y[i];
+        }
+        true
+    }
+}
+
+/// `a · b` in four interleaved sums, then the rest in order (a fixed
+/// order: the same bits on every run and in both builds).
+#[inline(always)]
+fn dot4(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len();
+    let b = &b[..n];
+    let (a_c, a_t) = a.as_chunks::<4>();
+    let (b_c, b_t) = b.as_chunks::<4>();
+    let mut s = [0.0; 4];
+    for (x, y) in a_c.iter().zip(b_c) {
+        for k in 0..4 {
+            s[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = (s[0] + s[2]) + (s[1] + s[3]);
+    for (x, y) in a_t.iter().zip(b_t) {
+        tail += x * y;
+    }
+    tail
 }
 
 /// Whether [`Pressure::solve`] may use AVX2.
