@@ -3,15 +3,30 @@
 //! thin-gap flow instead of going to the nearest front.
 //!
 //! The pressure solves a discrete Poisson problem on the full cells with
-//! the receivers at zero pressure. It is solved matrix-free on the padded
-//! grid's flat buffers: every vector is zero outside the full cells, so the
-//! operator is one 5-point stencil over the rows that hold full cells,
-//! which the compiler vectorises. Conjugate gradient, Jacobi-preconditioned
-//! (the diagonal is the count of open faces, 1 to 4), warm-started from the
-//! previous round's pressure scaled to this round's excess (successive
-//! rounds have nearly the same shape and an excess that falls
-//! geometrically). The buffers live here and are reused: no allocation per
-//! round.
+//! the receivers at zero pressure. The systems are small (a few hundred
+//! to about a thousand unknowns in a few dozen rows), and Jacobi CG needed
+//! 60–190 iterations a solve for the spec's `1e-13·‖b‖`, so it is solved
+//! directly (`Envelope`): the unknowns numbered along the shorter side
+//! of the rows' box, so that a cell's neighbours are at most about a
+//! column away in the numbering and the Cholesky factor's envelope (which
+//! Cholesky does not fill outside) holds about `n · rows` entries. A round
+//! adds few full cells, and the factor's rows before the first cell that
+//! differs from the last system's numbering are kept, bit for bit what a
+//! factor from scratch would give.
+//!
+//! Conjugate gradient then starts from the direct solution and checks the
+//! true residual against the tolerance; it iterates only if the direct
+//! solve falls short (it does not on the fixtures) or could not run (its
+//! factor over the memory budget, a pivot not positive), in which case it
+//! is Jacobi-preconditioned CG from a warm start as before: the last
+//! round's pressure (the last gap's first round's, in a gap's first
+//! round), scaled by the α minimising `‖b − αAx‖`. CG works matrix-free on
+//! the padded grid's flat buffers: every vector is zero outside the full
+//! cells, so the operator is one 5-point stencil over the rows that hold
+//! full cells; its kernels sum in eight fixed lanes (AVX2, or the same
+//! operations one lane at a time: the same bits). Every buffer lives here
+//! and is reused: no allocation per round. Nothing carries over from one
+//! squeeze to the next ([`Pressure::reset`]).
 
 /// Relative residual the pressure is solved to (spec: `1e-13·‖b‖`).
 const TOLERANCE: f64 = 1e-13;
@@ -223,6 +238,7 @@ impl Pressure {
         self.lo = self.phi.len();
         self.hi = 0;
         self.last_capacity = f64::NAN;
+        self.envelope.reset();
         self.stats = SolveStats::default();
     }
 
@@ -414,8 +430,8 @@ impl Pressure {
         let n = hi - lo;
         // The direct solve; conjugate gradient then only checks (and, if
         // ever needed, improves) its residual.
-        if self.solver != Solver::Cg {
-            self.envelope.solve(
+        let direct = self.solver != Solver::Cg
+            && self.envelope.solve(
                 w,
                 (lo, hi),
                 &self.open_faces,
@@ -423,7 +439,6 @@ impl Pressure {
                 &self.b,
                 &mut self.phi,
             );
-        }
         let b = &self.b[lo..hi];
         let (b_norm2, _) = kernels::dot2::<AVX2>(b, b, b);
         let tol2 = TOLERANCE * TOLERANCE * b_norm2;
@@ -440,7 +455,13 @@ impl Pressure {
             &mut self.q,
         );
         let (qb, qq) = kernels::dot2::<AVX2>(&self.q[lo..hi], &self.b[lo..hi], &self.q[lo..hi]);
-        let scale = if qq > 0.0 { qb / qq } else { 0.0 };
+        let scale = if direct {
+            1.0 // the direct solution as it is
+        } else if qq > 0.0 {
+            qb / qq
+        } else {
+            0.0
+        };
         {
             let (phi, r, z, d) = (
                 &mut self.phi[lo..hi],
@@ -507,14 +528,26 @@ impl Pressure {
 const ENVELOPE_BUDGET: usize = 1 << 20;
 
 /// A direct solve of the pressure system: the unknowns numbered along the
-/// grid's shorter side (so a cell's neighbours are at most that side's
-/// length away in the numbering), and a Cholesky factor kept in its
+/// shorter side of the rows' box (so a cell's neighbours are at most that
+/// side's length away in the numbering), and a Cholesky factor kept in its
 /// envelope (row `i` from its first neighbour `first[i]` to the diagonal;
 /// Cholesky fills no entry outside it).
+///
+/// Row `i` of the factor depends only on rows `0..=i` of the matrix, and
+/// row `i` of the matrix only on the first `i + 1` cells of the numbering
+/// and the open faces of cell `i`. So the rows before the first place
+/// where this system's numbering or faces differ from the last one's are
+/// kept: the same inputs, the same operations, the same bits as a factor
+/// from scratch.
 #[derive(Debug, Clone, Default)]
 struct Envelope {
-    /// The full cells in solve order.
+    /// The full cells in solve order, and the open faces of each, as last
+    /// factored (`rows` of them are valid).
     order: Vec<usize>,
+    faces: Vec<f64>,
+    rows: usize,
+    /// This system's numbering, while it is compared with `order`.
+    next: Vec<usize>,
     /// The number of each full cell in `order` (other cells: stale).
     number: Vec<u32>,
     /// Per unknown: first column of its row, and where the row starts in
@@ -532,6 +565,9 @@ impl Envelope {
     fn new(cells: usize) -> Envelope {
         Envelope {
             order: Vec::with_capacity(cells),
+            faces: Vec::with_capacity(cells),
+            rows: 0,
+            next: Vec::with_capacity(cells),
             number: vec![0; cells],
             first: Vec::with_capacity(cells),
             start: Vec::with_capacity(cells + 1),
@@ -539,6 +575,11 @@ impl Envelope {
             y: Vec::with_capacity(cells),
             factor: Vec::with_capacity(ENVELOPE_BUDGET),
         }
+    }
+
+    /// Forgets the factor.
+    fn reset(&mut self) {
+        self.rows = 0;
     }
 
     /// Solves `Aφ = b` on rows `[lo, hi)` into `phi` (zero off the
@@ -555,27 +596,45 @@ impl Envelope {
         phi: &mut [f64],
     ) -> bool {
         // Number the unknowns along the shorter side of the rows' box.
-        self.order.clear();
-        let rows = (hi - lo) / w;
-        if rows <= w {
+        self.next.clear();
+        if (hi - lo) / w <= w {
             for x in 0..w {
                 for p in (lo + x..hi).step_by(w) {
                     if mask[p] != 0.0 {
-                        self.order.push(p);
+                        self.next.push(p);
                     }
                 }
             }
         } else {
-            self.order.extend((lo..hi).filter(|&p| mask[p] != 0.0));
+            self.next.extend((lo..hi).filter(|&p| mask[p] != 0.0));
         }
-        let n = self.order.len();
+        let n = self.next.len();
+        // The rows kept: as long as the cells and their faces agree.
+        let mut kept = 0;
+        let last = self.rows.min(n);
+        while kept < last
+            && self.next[kept] == self.order[kept]
+            && faces[self.next[kept]] == self.faces[kept]
+        {
+            kept += 1;
+        }
+        std::mem::swap(&mut self.order, &mut self.next);
+        self.rows = 0; // valid again once factored
         for (i, &p) in self.order.iter().enumerate() {
             self.number[p] = i as u32;
         }
-        self.first.clear();
-        self.start.clear();
-        let mut size = 0;
-        for (i, &p) in self.order.iter().enumerate() {
+        self.faces.truncate(kept);
+        self.faces
+            .extend(self.order[kept..].iter().map(|&p| faces[p]));
+        self.first.truncate(kept);
+        self.start.truncate(kept);
+        let mut size = if kept > 0 {
+            self.start[kept - 1] + kept - self.first[kept - 1]
+        } else {
+            0
+        };
+        for i in kept..n {
+            let p = self.order[i];
             let mut f = i;
             for q in [p - 1, p + 1, p - w, p + w] {
                 if mask[q] != 0.0 {
@@ -590,10 +649,12 @@ impl Envelope {
             return false;
         }
         self.start.push(size);
-        self.factor.clear();
+        let done = self.start[kept];
+        self.factor.truncate(done);
         self.factor.resize(size, 0.0);
-        // The lower triangle of A in the envelope.
-        for (i, &p) in self.order.iter().enumerate() {
+        // The lower triangle of A in the envelope, from row `kept` on.
+        for i in kept..n {
+            let p = self.order[i];
             let (f, s) = (self.first[i], self.start[i]);
             self.factor[s + i - f] = faces[p];
             for q in [p - 1, p + 1, p - w, p + w] {
@@ -607,13 +668,15 @@ impl Envelope {
         }
         // Row-by-row Cholesky: L_ij = (A_ij − Σ_k L_ik L_jk) / L_jj over
         // the columns both rows hold.
-        self.inv_diag.clear();
-        for i in 0..n {
+        self.inv_diag.truncate(kept);
+        for i in kept..n {
             let (fi, si) = (self.first[i], self.start[i]);
             let (done, row) = self.factor.split_at_mut(si);
             let row = &mut row[..i - fi + 1];
             for j in fi..i {
                 let (fj, sj) = (self.first[j], self.start[j]);
+                // Σ_k over the columns both rows hold (the last ones, just
+                // found, in the dot product's tail).
                 let k0 = fi.max(fj);
                 let s = dot4(&row[k0 - fi..j - fi], &done[sj + k0 - fj..sj + j - fj]);
                 row[j - fi] = (row[j - fi] - s) * self.inv_diag[j];
@@ -627,6 +690,7 @@ impl Envelope {
             row[i - fi] = l;
             self.inv_diag.push(1.0 / l);
         }
+        self.rows = n;
         // L y = b, then Lᵀ φ = y.
         self.y.clear();
         for i in 0..n {
