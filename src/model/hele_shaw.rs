@@ -135,10 +135,10 @@ impl System {
         }
     }
 
-    /// Solves the system again with the model's own solver (Jacobi CG from
-    /// the same warm start) in `pressure`, a solver for a grid at least as
-    /// large; returns the CG iterations. The solution is then in
-    /// [`System::solution_in`].
+    /// Solves the system again with `pressure`'s solver ([`Solver`]: the
+    /// direct solve checked by CG, or Jacobi CG from the same warm start),
+    /// a solver for a grid at least as large; returns the CG iterations.
+    /// The solution is then in [`System::solution_in`].
     pub fn solve_with(&self, pressure: &mut Pressure) -> u64 {
         let (lo, n) = (self.lo, self.mask.len());
         pressure.reset();
@@ -1061,10 +1061,11 @@ mod tests {
 
 #[cfg(test)]
 mod builds {
-    use super::{Cells, Pressure};
+    use super::{Cells, Pressure, Solver};
 
     /// The solve compiled for AVX2 gives the same bits as the one for any
-    /// CPU (where the CPU has AVX2): a disc of full cells, excess at its rim.
+    /// CPU (where the CPU has AVX2), with either solver: a disc of full
+    /// cells, excess at its rim.
     #[test]
     fn both_builds_of_the_solve_agree() {
         if !super::has_avx2() {
@@ -1081,32 +1082,37 @@ mod builds {
         let void = vec![false; n];
         let full_cells: Vec<usize> = (0..n).filter(|&p| full[p]).collect();
         let senders: Vec<usize> = full_cells.iter().copied().filter(|p| p % 3 == 0).collect();
-        let runs = [true, false].map(|avx2| {
-            let mut pressure = Pressure::new(w, h);
-            pressure.avx2 = avx2;
-            let mut v: Vec<f64> = (0..n)
-                .map(|p| {
-                    if full[p] {
-                        0.3 + (p % 7) as f64 * 1e-3
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let (mut delta, mut touched) = (vec![0.0; n], vec![0; n + 1]);
-            let cells = Cells {
-                full: &full,
-                void: &void,
-                full_cells: &full_cells,
-                senders: &senders,
-            };
-            pressure.flow(&cells, &mut v, 0.3, &mut delta, &mut touched);
-            (
-                delta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-                pressure.stats,
-            )
-        });
-        assert!(runs[0].1.iterations > 10);
-        assert_eq!(runs[0], runs[1]);
+        for solver in [Solver::Cg, Solver::Direct] {
+            let runs = [true, false].map(|avx2| {
+                let mut pressure = Pressure::new(w, h);
+                pressure.avx2 = avx2;
+                pressure.solver = solver;
+                let mut v: Vec<f64> = (0..n)
+                    .map(|p| {
+                        if full[p] {
+                            0.3 + (p % 7) as f64 * 1e-3
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                let (mut delta, mut touched) = (vec![0.0; n], vec![0; n + 1]);
+                let cells = Cells {
+                    full: &full,
+                    void: &void,
+                    full_cells: &full_cells,
+                    senders: &senders,
+                };
+                pressure.flow(&cells, &mut v, 0.3, &mut delta, &mut touched);
+                (
+                    delta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    pressure.stats,
+                )
+            });
+            if solver == Solver::Cg {
+                assert!(runs[0].1.iterations > 10);
+            }
+            assert_eq!(runs[0], runs[1]);
+        }
     }
 }
