@@ -3,15 +3,30 @@
 //! thin-gap flow instead of going to the nearest front.
 //!
 //! The pressure solves a discrete Poisson problem on the full cells with
-//! the receivers at zero pressure. It is solved matrix-free on the padded
-//! grid's flat buffers: every vector is zero outside the full cells, so the
-//! operator is one 5-point stencil over the rows that hold full cells,
-//! which the compiler vectorises. Conjugate gradient, Jacobi-preconditioned
-//! (the diagonal is the count of open faces, 1 to 4), warm-started from the
-//! previous round's pressure scaled to this round's excess (successive
-//! rounds have nearly the same shape and an excess that falls
-//! geometrically). The buffers live here and are reused: no allocation per
-//! round.
+//! the receivers at zero pressure. The systems are small (a few hundred
+//! to about a thousand unknowns in a few dozen rows), and Jacobi CG needed
+//! 60–190 iterations a solve for the spec's `1e-13·‖b‖`, so it is solved
+//! directly (`Envelope`): the unknowns numbered along the shorter side
+//! of the rows' box, so that a cell's neighbours are at most about a
+//! column away in the numbering and the Cholesky factor's envelope (which
+//! Cholesky does not fill outside) holds about `n · rows` entries. A round
+//! adds few full cells, and the factor's rows before the first cell that
+//! differs from the last system's numbering are kept, bit for bit what a
+//! factor from scratch would give.
+//!
+//! Conjugate gradient then starts from the direct solution and checks the
+//! true residual against the tolerance; it iterates only if the direct
+//! solve falls short (it does not on the fixtures) or could not run (its
+//! factor over the memory budget, a pivot not positive), in which case it
+//! is Jacobi-preconditioned CG from a warm start as before: the last
+//! round's pressure (the last gap's first round's, in a gap's first
+//! round), scaled by the α minimising `‖b − αAx‖`. CG works matrix-free on
+//! the padded grid's flat buffers: every vector is zero outside the full
+//! cells, so the operator is one 5-point stencil over the rows that hold
+//! full cells; its kernels sum in eight fixed lanes (AVX2, or the same
+//! operations one lane at a time: the same bits). Every buffer lives here
+//! and is reused: no allocation per round. Nothing carries over from one
+//! squeeze to the next ([`Pressure::reset`]).
 
 /// Relative residual the pressure is solved to (spec: `1e-13·‖b‖`).
 const TOLERANCE: f64 = 1e-13;
@@ -21,6 +36,17 @@ const TOLERANCE: f64 = 1e-13;
 pub struct SolveStats {
     pub solves: u64,
     pub iterations: u64,
+}
+
+/// Which pressure solver runs (to compare them on the same systems).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Solver {
+    /// The direct solve (CG only checks its residual, and improves it
+    /// where it falls short of the tolerance).
+    #[default]
+    Direct,
+    /// Jacobi-preconditioned CG from the warm start.
+    Cg,
 }
 
 /// The pressure solver's buffers for one padded grid.
@@ -47,8 +73,11 @@ pub struct Pressure {
     stack: Vec<usize>,
     component: Vec<usize>,
     listed: Vec<bool>,
-    /// Total excess of the last warm start (to scale it to the next).
-    last_excess: f64,
+    /// The pressure of the last gap's first round (the warm start of the
+    /// next gap's first round), zero outside the cells full then.
+    phi_first: Vec<f64>,
+    /// The capacity of the last round (a new one starts a gap).
+    last_capacity: f64,
     /// Rows `[lo, hi)` (as cell indices) that have held full cells since
     /// the last reset; every buffer is zero outside them.
     lo: usize,
@@ -56,6 +85,10 @@ pub struct Pressure {
     pub stats: SolveStats,
     /// The CPU has AVX2 (see [`Pressure::solve`]).
     avx2: bool,
+    /// The direct solve, tried first.
+    envelope: Envelope,
+    /// Which solver runs (see [`Solver`]).
+    pub solver: Solver,
     /// The systems solved, when recording (the solver benchmark); `None`
     /// otherwise, so the model's loop allocates nothing.
     recorded: Option<Vec<System>>,
@@ -102,10 +135,10 @@ impl System {
         }
     }
 
-    /// Solves the system again with the model's own solver (Jacobi CG from
-    /// the same warm start) in `pressure`, a solver for a grid at least as
-    /// large; returns the CG iterations. The solution is then in
-    /// [`System::solution_in`].
+    /// Solves the system again with `pressure`'s solver ([`Solver`]: the
+    /// direct solve checked by CG, or Jacobi CG from the same warm start),
+    /// a solver for a grid at least as large; returns the CG iterations.
+    /// The solution is then in [`System::solution_in`].
     pub fn solve_with(&self, pressure: &mut Pressure) -> u64 {
         let (lo, n) = (self.lo, self.mask.len());
         pressure.reset();
@@ -157,11 +190,14 @@ impl Pressure {
             stack: Vec::with_capacity(n),
             component: Vec::with_capacity(n),
             listed: vec![false; n],
-            last_excess: 0.0,
+            phi_first: vec![0.0; n],
+            last_capacity: f64::NAN,
             lo: n,
             hi: 0,
             stats: SolveStats::default(),
             avx2: has_avx2(),
+            envelope: Envelope::new(n),
+            solver: Solver::default(),
             recorded: None,
         }
     }
@@ -186,6 +222,7 @@ impl Pressure {
         if lo < hi {
             for buf in [
                 &mut self.phi,
+                &mut self.phi_first,
                 &mut self.b,
                 &mut self.r,
                 &mut self.z,
@@ -200,7 +237,8 @@ impl Pressure {
         }
         self.lo = self.phi.len();
         self.hi = 0;
-        self.last_excess = 0.0;
+        self.last_capacity = f64::NAN;
+        self.envelope.reset();
         self.stats = SolveStats::default();
     }
 
@@ -237,12 +275,10 @@ impl Pressure {
             self.open_faces[p] = 0.0;
             self.inv_open_faces[p] = 0.0;
         }
-        let mut excess = 0.0;
         for &p in cells.senders {
             let e = v[p] - capacity;
             v[p] = capacity;
             self.b[p] = e;
-            excess += e;
         }
         self.mark_yielding_voids(cells);
         let receiver =
@@ -256,19 +292,26 @@ impl Pressure {
             self.open_faces[p] = faces;
             self.inv_open_faces[p] = 1.0 / faces;
         }
-        // Warm start: last round's pressure, zero where a cell is no longer
-        // full, scaled to this round's excess.
-        let scale = if self.last_excess > 0.0 {
-            excess / self.last_excess
+        // Warm start, zero where a cell is not full (the solve scales it):
+        // in a gap's first round every full cell sends, as in the last
+        // gap's first round, so that round's pressure; in a later round,
+        // the last round's.
+        let first_round = capacity != self.last_capacity;
+        self.last_capacity = capacity;
+        if first_round {
+            for p in lo..hi {
+                self.phi[p] = self.phi_first[p] * self.mask[p];
+            }
         } else {
-            0.0
-        };
-        for p in lo..hi {
-            self.phi[p] *= scale * self.mask[p];
+            for p in lo..hi {
+                self.phi[p] *= self.mask[p];
+            }
         }
-        self.last_excess = excess;
         let start = self.recorded.is_some().then(|| self.phi[lo..hi].to_vec());
         self.solve(lo, hi);
+        if first_round {
+            self.phi_first[lo..hi].copy_from_slice(&self.phi[lo..hi]);
+        }
         if let (Some(recorded), Some(start)) = (&mut self.recorded, start) {
             recorded.push(System {
                 w,
@@ -368,26 +411,41 @@ impl Pressure {
             // SAFETY: the CPU has AVX2 (`avx2`, detected at construction).
             return unsafe { self.solve_avx2(lo, hi) };
         }
-        self.solve_on_any_cpu(lo, hi)
+        self.solve_with_kernels::<false>(lo, hi)
     }
 
-    /// [`Pressure::solve`] compiled for AVX2: four lanes a vector instead
-    /// of two. The same additions and products in the same order (no fused
-    /// multiply-add), so the same bits.
+    /// [`Pressure::solve`] with the AVX2 kernels: four lanes a vector
+    /// instead of one. The same additions and products in the same order
+    /// (no fused multiply-add), so the same bits.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn solve_avx2(&mut self, lo: usize, hi: usize) {
-        self.solve_on_any_cpu(lo, hi)
+        self.solve_with_kernels::<true>(lo, hi)
     }
 
     #[inline(always)]
-    fn solve_on_any_cpu(&mut self, lo: usize, hi: usize) {
+    fn solve_with_kernels<const AVX2: bool>(&mut self, lo: usize, hi: usize) {
         self.stats.solves += 1;
         let w = self.w;
-        let b_norm2 = dot(&self.b[lo..hi], &self.b[lo..hi]);
+        let n = hi - lo;
+        // The direct solve; conjugate gradient then only checks (and, if
+        // ever needed, improves) its residual.
+        let direct = self.solver != Solver::Cg
+            && self.envelope.solve(
+                w,
+                (lo, hi),
+                &self.open_faces,
+                &self.mask,
+                &self.b,
+                &mut self.phi,
+            );
+        let b = &self.b[lo..hi];
+        let (b_norm2, _) = kernels::dot2::<AVX2>(b, b, b);
         let tol2 = TOLERANCE * TOLERANCE * b_norm2;
-        // r = b − Aφ, z = M⁻¹r, d = z.
-        apply(
+        // The warm start `x` in `phi`, scaled by the α that minimises
+        // ‖b − αAx‖ (so the start is never worse than zero): q = Ax,
+        // φ = αx, r = b − αq, z = M⁻¹r, d = z.
+        kernels::apply_dot::<AVX2>(
             w,
             lo,
             hi,
@@ -396,19 +454,41 @@ impl Pressure {
             &self.phi,
             &mut self.q,
         );
-        for p in lo..hi {
-            self.r[p] = self.b[p] - self.q[p];
-            self.z[p] = self.r[p] * self.inv_open_faces[p];
-            self.d[p] = self.z[p];
+        let (qb, qq) = kernels::dot2::<AVX2>(&self.q[lo..hi], &self.b[lo..hi], &self.q[lo..hi]);
+        let scale = if direct {
+            1.0 // the direct solution as it is
+        } else if qq > 0.0 {
+            qb / qq
+        } else {
+            0.0
+        };
+        {
+            let (phi, r, z, d) = (
+                &mut self.phi[lo..hi],
+                &mut self.r[lo..hi],
+                &mut self.z[lo..hi],
+                &mut self.d[lo..hi],
+            );
+            let (b, q, m) = (
+                &self.b[lo..hi],
+                &self.q[lo..hi],
+                &self.inv_open_faces[lo..hi],
+            );
+            for i in 0..n {
+                phi[i] *= scale;
+                r[i] = b[i] - scale * q[i];
+                z[i] = r[i] * m[i];
+                d[i] = z[i];
+            }
         }
-        let mut rz = dot(&self.r[lo..hi], &self.z[lo..hi]);
-        let mut rr = dot(&self.r[lo..hi], &self.r[lo..hi]);
+        let (mut rr, mut rz) =
+            kernels::dot2::<AVX2>(&self.r[lo..hi], &self.r[lo..hi], &self.z[lo..hi]);
         // Far more than CG needs in exact arithmetic (one per unknown).
-        let max_iterations = 4 * (hi - lo) + 100;
+        let max_iterations = 4 * n + 100;
         let mut iterations = 0;
         while rr > tol2 && iterations < max_iterations {
             iterations += 1;
-            apply(
+            let dq = kernels::apply_dot::<AVX2>(
                 w,
                 lo,
                 hi,
@@ -417,37 +497,243 @@ impl Pressure {
                 &self.d,
                 &mut self.q,
             );
-            let dq = dot(&self.d[lo..hi], &self.q[lo..hi]);
             if dq <= 0.0 {
                 break; // d = 0: nothing left to reduce
             }
             let alpha = rz / dq;
-            let (phi, r, z) = (
+            // φ += αd, r −= αq, z = M⁻¹r, and r·r, r·z in the same pass.
+            let rz_next;
+            (rr, rz_next) = kernels::update::<AVX2>(
+                alpha,
                 &mut self.phi[lo..hi],
                 &mut self.r[lo..hi],
                 &mut self.z[lo..hi],
-            );
-            let (d, q, m) = (
                 &self.d[lo..hi],
                 &self.q[lo..hi],
                 &self.inv_open_faces[lo..hi],
             );
-            for i in 0..phi.len() {
-                phi[i] += alpha * d[i];
-                r[i] -= alpha * q[i];
-                z[i] = r[i] * m[i];
-            }
-            rr = dot(r, r);
-            let rz_next = dot(r, z);
             let beta = rz_next / rz;
             rz = rz_next;
-            let d = &mut self.d[lo..hi];
-            for i in 0..d.len() {
+            let (d, z) = (&mut self.d[lo..hi], &self.z[lo..hi]);
+            for i in 0..n {
                 d[i] = z[i] + beta * d[i];
             }
         }
         self.stats.iterations += iterations as u64;
     }
+}
+
+/// Most matrix entries the direct solve keeps (8 MB); a system whose
+/// envelope is larger is left to conjugate gradient alone.
+const ENVELOPE_BUDGET: usize = 1 << 20;
+
+/// A direct solve of the pressure system: the unknowns numbered along the
+/// shorter side of the rows' box (so a cell's neighbours are at most that
+/// side's length away in the numbering), and a Cholesky factor kept in its
+/// envelope (row `i` from its first neighbour `first[i]` to the diagonal;
+/// Cholesky fills no entry outside it).
+///
+/// Row `i` of the factor depends only on rows `0..=i` of the matrix, and
+/// row `i` of the matrix only on the first `i + 1` cells of the numbering
+/// and the open faces of cell `i`. So the rows before the first place
+/// where this system's numbering or faces differ from the last one's are
+/// kept: the same inputs, the same operations, the same bits as a factor
+/// from scratch.
+#[derive(Debug, Clone, Default)]
+struct Envelope {
+    /// The full cells in solve order, and the open faces of each, as last
+    /// factored (`rows` of them are valid).
+    order: Vec<usize>,
+    faces: Vec<f64>,
+    rows: usize,
+    /// This system's numbering, while it is compared with `order`.
+    next: Vec<usize>,
+    /// The number of each full cell in `order` (other cells: stale).
+    number: Vec<u32>,
+    /// Per unknown: first column of its row, and where the row starts in
+    /// `factor`.
+    first: Vec<usize>,
+    start: Vec<usize>,
+    /// `1 / L_ii`.
+    inv_diag: Vec<f64>,
+    /// The right-hand side, then the solution, in solve order.
+    y: Vec<f64>,
+    factor: Vec<f64>,
+}
+
+impl Envelope {
+    fn new(cells: usize) -> Envelope {
+        Envelope {
+            order: Vec::with_capacity(cells),
+            faces: Vec::with_capacity(cells),
+            rows: 0,
+            next: Vec::with_capacity(cells),
+            number: vec![0; cells],
+            first: Vec::with_capacity(cells),
+            start: Vec::with_capacity(cells + 1),
+            inv_diag: Vec::with_capacity(cells),
+            y: Vec::with_capacity(cells),
+            factor: Vec::with_capacity(ENVELOPE_BUDGET),
+        }
+    }
+
+    /// Forgets the factor.
+    fn reset(&mut self) {
+        self.rows = 0;
+    }
+
+    /// Solves `Aφ = b` on rows `[lo, hi)` into `phi` (zero off the
+    /// unknowns). Returns false, with `phi` untouched, if the factor
+    /// would not fit the budget or a pivot is not positive.
+    #[inline(always)]
+    fn solve(
+        &mut self,
+        w: usize,
+        (lo, hi): (usize, usize),
+        faces: &[f64],
+        mask: &[f64],
+        b: &[f64],
+        phi: &mut [f64],
+    ) -> bool {
+        // Number the unknowns along the shorter side of the rows' box.
+        self.next.clear();
+        if (hi - lo) / w <= w {
+            for x in 0..w {
+                for p in (lo + x..hi).step_by(w) {
+                    if mask[p] != 0.0 {
+                        self.next.push(p);
+                    }
+                }
+            }
+        } else {
+            self.next.extend((lo..hi).filter(|&p| mask[p] != 0.0));
+        }
+        let n = self.next.len();
+        // The rows kept: as long as the cells and their faces agree.
+        let mut kept = 0;
+        let last = self.rows.min(n);
+        while kept < last
+            && self.next[kept] == self.order[kept]
+            && faces[self.next[kept]] == self.faces[kept]
+        {
+            kept += 1;
+        }
+        std::mem::swap(&mut self.order, &mut self.next);
+        self.rows = 0; // valid again once factored
+        for (i, &p) in self.order.iter().enumerate() {
+            self.number[p] = i as u32;
+        }
+        self.faces.truncate(kept);
+        self.faces
+            .extend(self.order[kept..].iter().map(|&p| faces[p]));
+        self.first.truncate(kept);
+        self.start.truncate(kept);
+        let mut size = if kept > 0 {
+            self.start[kept - 1] + kept - self.first[kept - 1]
+        } else {
+            0
+        };
+        for i in kept..n {
+            let p = self.order[i];
+            let mut f = i;
+            for q in [p - 1, p + 1, p - w, p + w] {
+                if mask[q] != 0.0 {
+                    f = f.min(self.number[q] as usize);
+                }
+            }
+            self.first.push(f);
+            self.start.push(size);
+            size += i - f + 1;
+        }
+        if size > self.factor.capacity() {
+            return false;
+        }
+        self.start.push(size);
+        let done = self.start[kept];
+        self.factor.truncate(done);
+        self.factor.resize(size, 0.0);
+        // The lower triangle of A in the envelope, from row `kept` on.
+        for i in kept..n {
+            let p = self.order[i];
+            let (f, s) = (self.first[i], self.start[i]);
+            self.factor[s + i - f] = faces[p];
+            for q in [p - 1, p + 1, p - w, p + w] {
+                if mask[q] != 0.0 {
+                    let j = self.number[q] as usize;
+                    if j < i {
+                        self.factor[s + j - f] = -1.0;
+                    }
+                }
+            }
+        }
+        // Row-by-row Cholesky: L_ij = (A_ij − Σ_k L_ik L_jk) / L_jj over
+        // the columns both rows hold.
+        self.inv_diag.truncate(kept);
+        for i in kept..n {
+            let (fi, si) = (self.first[i], self.start[i]);
+            let (done, row) = self.factor.split_at_mut(si);
+            let row = &mut row[..i - fi + 1];
+            for j in fi..i {
+                let (fj, sj) = (self.first[j], self.start[j]);
+                // Σ_k over the columns both rows hold (the last ones, just
+                // found, in the dot product's tail).
+                let k0 = fi.max(fj);
+                let s = dot4(&row[k0 - fi..j - fi], &done[sj + k0 - fj..sj + j - fj]);
+                row[j - fi] = (row[j - fi] - s) * self.inv_diag[j];
+            }
+            let off = &row[..i - fi];
+            let pivot = row[i - fi] - dot4(off, off);
+            if !(pivot > 0.0) {
+                return false;
+            }
+            let l = pivot.sqrt();
+            row[i - fi] = l;
+            self.inv_diag.push(1.0 / l);
+        }
+        self.rows = n;
+        // L y = b, then Lᵀ φ = y.
+        self.y.clear();
+        for i in 0..n {
+            let (fi, si) = (self.first[i], self.start[i]);
+            let s = dot4(&self.factor[si..si + i - fi], &self.y[fi..i]);
+            let yi = (b[self.order[i]] - s) * self.inv_diag[i];
+            self.y.push(yi);
+        }
+        for i in (0..n).rev() {
+            let (fi, si) = (self.first[i], self.start[i]);
+            let x = self.y[i] * self.inv_diag[i];
+            self.y[i] = x;
+            let (y, row) = (&mut self.y[fi..i], &self.factor[si..si + i - fi]);
+            for k in 0..y.len() {
+                y[k] -= row[k] * x;
+            }
+        }
+        for (i, &p) in self.order.iter().enumerate() {
+            phi[p] = self.y[i];
+        }
+        true
+    }
+}
+
+/// `a · b` in four interleaved sums, then the rest in order (a fixed
+/// order: the same bits on every run and in both builds).
+#[inline(always)]
+fn dot4(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len();
+    let b = &b[..n];
+    let (a_c, a_t) = a.as_chunks::<4>();
+    let (b_c, b_t) = b.as_chunks::<4>();
+    let mut s = [0.0; 4];
+    for (x, y) in a_c.iter().zip(b_c) {
+        for k in 0..4 {
+            s[k] += x[k] * y[k];
+        }
+    }
+    let mut tail = (s[0] + s[2]) + (s[1] + s[3]);
+    for (x, y) in a_t.iter().zip(b_t) {
+        tail += x * y;
+    }
+    tail
 }
 
 /// Whether [`Pressure::solve`] may use AVX2.
@@ -460,39 +746,208 @@ fn has_avx2() -> bool {
     false
 }
 
-/// `y = A x` on rows `[lo, hi)`: `open_faces·x − mask·(sum of the four
-/// neighbours)`, which is the spec's operator because `x` is zero outside
-/// the full cells.
-#[inline(always)]
-fn apply(w: usize, lo: usize, hi: usize, faces: &[f64], mask: &[f64], x: &[f64], y: &mut [f64]) {
-    let n = hi - lo;
-    let (left, right) = (&x[lo - 1..hi - 1], &x[lo + 1..hi + 1]);
-    let (below, above) = (&x[lo - w..hi - w], &x[lo + w..hi + w]);
-    let (centre, faces, mask, y) = (&x[lo..hi], &faces[lo..hi], &mask[lo..hi], &mut y[lo..hi]);
-    for i in 0..n {
-        let around = (left[i] + right[i]) + (below[i] + above[i]);
-        y[i] = faces[i] * centre[i] - mask[i] * around;
-    }
-}
+/// The loops of the solve that sum. A sum runs in eight interleaved
+/// accumulators (two AVX2 vectors: independent additions that hide their
+/// latency), element `i` into lane `i % 8`, added up at the end in a fixed
+/// tree and then the elements past the last whole eight in order. The
+/// portable kernels do the very same operations one lane at a time, so
+/// both give the same bits.
+mod kernels {
+    const LANES: usize = 8;
 
-/// `a · b` in four interleaved sums (a fixed order: the same bits on
-/// every run), so that it vectorises.
-#[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut s = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            s[k] += x[k] * y[k];
-        }
+    /// The lanes added up: `(s_k + s_{k+4})` as one vector, then
+    /// `(c_0 + c_2) + (c_1 + c_3)`.
+    #[inline(always)]
+    fn fold(s: &[f64; LANES]) -> f64 {
+        let c = [s[0] + s[4], s[1] + s[5], s[2] + s[6], s[3] + s[7]];
+        (c[0] + c[2]) + (c[1] + c[3])
     }
-    (s[0] + s[1]) + (s[2] + s[3]) + tail
+
+    /// `y = A x` on rows `[lo, hi)` (`open_faces·x − mask·(sum of the four
+    /// neighbours)`, which is the spec's operator because `x` is zero
+    /// outside the full cells); returns `x · y`.
+    #[inline(always)]
+    pub fn apply_dot<const AVX2: bool>(
+        w: usize,
+        lo: usize,
+        hi: usize,
+        faces: &[f64],
+        mask: &[f64],
+        x: &[f64],
+        y: &mut [f64],
+    ) -> f64 {
+        let n = hi - lo;
+        let (left, right) = (&x[lo - 1..hi - 1], &x[lo + 1..hi + 1]);
+        let (below, above) = (&x[lo - w..hi - w], &x[lo + w..hi + w]);
+        let (centre, faces, mask, y) = (&x[lo..hi], &faces[lo..hi], &mask[lo..hi], &mut y[lo..hi]);
+        let whole = n / LANES * LANES;
+        let mut s = [0.0; LANES];
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: AVX2 is there (the caller's `AVX2`); every access
+            // is below `whole ≤ n`, the length of every slice.
+            unsafe {
+                use std::arch::x86_64::*;
+                let mut acc = [_mm256_setzero_pd(); 2];
+                let mut i = 0;
+                while i < whole {
+                    for (h, a) in acc.iter_mut().enumerate() {
+                        let j = i + 4 * h;
+                        let around = _mm256_add_pd(
+                            _mm256_add_pd(
+                                _mm256_loadu_pd(left.as_ptr().add(j)),
+                                _mm256_loadu_pd(right.as_ptr().add(j)),
+                            ),
+                            _mm256_add_pd(
+                                _mm256_loadu_pd(below.as_ptr().add(j)),
+                                _mm256_loadu_pd(above.as_ptr().add(j)),
+                            ),
+                        );
+                        let c = _mm256_loadu_pd(centre.as_ptr().add(j));
+                        let yv = _mm256_sub_pd(
+                            _mm256_mul_pd(_mm256_loadu_pd(faces.as_ptr().add(j)), c),
+                            _mm256_mul_pd(_mm256_loadu_pd(mask.as_ptr().add(j)), around),
+                        );
+                        _mm256_storeu_pd(y.as_mut_ptr().add(j), yv);
+                        *a = _mm256_add_pd(*a, _mm256_mul_pd(c, yv));
+                    }
+                    i += LANES;
+                }
+                _mm256_storeu_pd(s.as_mut_ptr(), acc[0]);
+                _mm256_storeu_pd(s.as_mut_ptr().add(4), acc[1]);
+            }
+        }
+        if !AVX2 || cfg!(not(target_arch = "x86_64")) {
+            for i in 0..whole {
+                let around = (left[i] + right[i]) + (below[i] + above[i]);
+                y[i] = faces[i] * centre[i] - mask[i] * around;
+                s[i % LANES] += centre[i] * y[i];
+            }
+        }
+        let mut tail = 0.0;
+        for i in whole..n {
+            let around = (left[i] + right[i]) + (below[i] + above[i]);
+            y[i] = faces[i] * centre[i] - mask[i] * around;
+            tail += centre[i] * y[i];
+        }
+        fold(&s) + tail
+    }
+
+    /// `φ += αd`, `r −= αq`, `z = m·r`; returns `(r · r, r · z)`.
+    #[inline(always)]
+    pub fn update<const AVX2: bool>(
+        alpha: f64,
+        phi: &mut [f64],
+        r: &mut [f64],
+        z: &mut [f64],
+        d: &[f64],
+        q: &[f64],
+        m: &[f64],
+    ) -> (f64, f64) {
+        let n = phi.len();
+        let (r, z, d, q, m) = (&mut r[..n], &mut z[..n], &d[..n], &q[..n], &m[..n]);
+        let whole = n / LANES * LANES;
+        let (mut s, mut t) = ([0.0; LANES], [0.0; LANES]);
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: as in `apply_dot`.
+            unsafe {
+                use std::arch::x86_64::*;
+                let al = _mm256_set1_pd(alpha);
+                let mut acc_s = [_mm256_setzero_pd(); 2];
+                let mut acc_t = [_mm256_setzero_pd(); 2];
+                let mut i = 0;
+                while i < whole {
+                    for h in 0..2 {
+                        let j = i + 4 * h;
+                        let pv = _mm256_add_pd(
+                            _mm256_loadu_pd(phi.as_ptr().add(j)),
+                            _mm256_mul_pd(al, _mm256_loadu_pd(d.as_ptr().add(j))),
+                        );
+                        _mm256_storeu_pd(phi.as_mut_ptr().add(j), pv);
+                        let rv = _mm256_sub_pd(
+                            _mm256_loadu_pd(r.as_ptr().add(j)),
+                            _mm256_mul_pd(al, _mm256_loadu_pd(q.as_ptr().add(j))),
+                        );
+                        _mm256_storeu_pd(r.as_mut_ptr().add(j), rv);
+                        let zv = _mm256_mul_pd(rv, _mm256_loadu_pd(m.as_ptr().add(j)));
+                        _mm256_storeu_pd(z.as_mut_ptr().add(j), zv);
+                        acc_s[h] = _mm256_add_pd(acc_s[h], _mm256_mul_pd(rv, rv));
+                        acc_t[h] = _mm256_add_pd(acc_t[h], _mm256_mul_pd(rv, zv));
+                    }
+                    i += LANES;
+                }
+                _mm256_storeu_pd(s.as_mut_ptr(), acc_s[0]);
+                _mm256_storeu_pd(s.as_mut_ptr().add(4), acc_s[1]);
+                _mm256_storeu_pd(t.as_mut_ptr(), acc_t[0]);
+                _mm256_storeu_pd(t.as_mut_ptr().add(4), acc_t[1]);
+            }
+        }
+        if !AVX2 || cfg!(not(target_arch = "x86_64")) {
+            for i in 0..whole {
+                phi[i] += alpha * d[i];
+                r[i] -= alpha * q[i];
+                z[i] = r[i] * m[i];
+                s[i % LANES] += r[i] * r[i];
+                t[i % LANES] += r[i] * z[i];
+            }
+        }
+        let (mut s_tail, mut t_tail) = (0.0, 0.0);
+        for i in whole..n {
+            phi[i] += alpha * d[i];
+            r[i] -= alpha * q[i];
+            z[i] = r[i] * m[i];
+            s_tail += r[i] * r[i];
+            t_tail += r[i] * z[i];
+        }
+        (fold(&s) + s_tail, fold(&t) + t_tail)
+    }
+
+    /// `(a · b, a · c)`.
+    #[inline(always)]
+    pub fn dot2<const AVX2: bool>(a: &[f64], b: &[f64], c: &[f64]) -> (f64, f64) {
+        let n = a.len();
+        let (b, c) = (&b[..n], &c[..n]);
+        let whole = n / LANES * LANES;
+        let (mut s, mut t) = ([0.0; LANES], [0.0; LANES]);
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: as in `apply_dot`.
+            unsafe {
+                use std::arch::x86_64::*;
+                let mut acc_s = [_mm256_setzero_pd(); 2];
+                let mut acc_t = [_mm256_setzero_pd(); 2];
+                let mut i = 0;
+                while i < whole {
+                    for h in 0..2 {
+                        let j = i + 4 * h;
+                        let av = _mm256_loadu_pd(a.as_ptr().add(j));
+                        let bv = _mm256_loadu_pd(b.as_ptr().add(j));
+                        let cv = _mm256_loadu_pd(c.as_ptr().add(j));
+                        acc_s[h] = _mm256_add_pd(acc_s[h], _mm256_mul_pd(av, bv));
+                        acc_t[h] = _mm256_add_pd(acc_t[h], _mm256_mul_pd(av, cv));
+                    }
+                    i += LANES;
+                }
+                _mm256_storeu_pd(s.as_mut_ptr(), acc_s[0]);
+                _mm256_storeu_pd(s.as_mut_ptr().add(4), acc_s[1]);
+                _mm256_storeu_pd(t.as_mut_ptr(), acc_t[0]);
+                _mm256_storeu_pd(t.as_mut_ptr().add(4), acc_t[1]);
+            }
+        }
+        if !AVX2 || cfg!(not(target_arch = "x86_64")) {
+            for i in 0..whole {
+                s[i % LANES] += a[i] * b[i];
+                t[i % LANES] += a[i] * c[i];
+            }
+        }
+        let (mut s_tail, mut t_tail) = (0.0, 0.0);
+        for i in whole..n {
+            s_tail += a[i] * b[i];
+            t_tail += a[i] * c[i];
+        }
+        (fold(&s) + s_tail, fold(&t) + t_tail)
+    }
 }
 
 #[cfg(test)]
@@ -606,10 +1061,11 @@ mod tests {
 
 #[cfg(test)]
 mod builds {
-    use super::{Cells, Pressure};
+    use super::{Cells, Pressure, Solver};
 
     /// The solve compiled for AVX2 gives the same bits as the one for any
-    /// CPU (where the CPU has AVX2): a disc of full cells, excess at its rim.
+    /// CPU (where the CPU has AVX2), with either solver: a disc of full
+    /// cells, excess at its rim.
     #[test]
     fn both_builds_of_the_solve_agree() {
         if !super::has_avx2() {
@@ -626,32 +1082,37 @@ mod builds {
         let void = vec![false; n];
         let full_cells: Vec<usize> = (0..n).filter(|&p| full[p]).collect();
         let senders: Vec<usize> = full_cells.iter().copied().filter(|p| p % 3 == 0).collect();
-        let runs = [true, false].map(|avx2| {
-            let mut pressure = Pressure::new(w, h);
-            pressure.avx2 = avx2;
-            let mut v: Vec<f64> = (0..n)
-                .map(|p| {
-                    if full[p] {
-                        0.3 + (p % 7) as f64 * 1e-3
-                    } else {
-                        0.0
-                    }
-                })
-                .collect();
-            let (mut delta, mut touched) = (vec![0.0; n], vec![0; n + 1]);
-            let cells = Cells {
-                full: &full,
-                void: &void,
-                full_cells: &full_cells,
-                senders: &senders,
-            };
-            pressure.flow(&cells, &mut v, 0.3, &mut delta, &mut touched);
-            (
-                delta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-                pressure.stats,
-            )
-        });
-        assert!(runs[0].1.iterations > 10);
-        assert_eq!(runs[0], runs[1]);
+        for solver in [Solver::Cg, Solver::Direct] {
+            let runs = [true, false].map(|avx2| {
+                let mut pressure = Pressure::new(w, h);
+                pressure.avx2 = avx2;
+                pressure.solver = solver;
+                let mut v: Vec<f64> = (0..n)
+                    .map(|p| {
+                        if full[p] {
+                            0.3 + (p % 7) as f64 * 1e-3
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                let (mut delta, mut touched) = (vec![0.0; n], vec![0; n + 1]);
+                let cells = Cells {
+                    full: &full,
+                    void: &void,
+                    full_cells: &full_cells,
+                    senders: &senders,
+                };
+                pressure.flow(&cells, &mut v, 0.3, &mut delta, &mut touched);
+                (
+                    delta.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    pressure.stats,
+                )
+            });
+            if solver == Solver::Cg {
+                assert!(runs[0].1.iterations > 10);
+            }
+            assert_eq!(runs[0], runs[1]);
+        }
     }
 }
