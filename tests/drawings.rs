@@ -542,6 +542,8 @@ mod cli {
             "--taboo",
             "SCREWS",
             "KEEPOUT*",
+            "--vent",
+            "SCREWS",
             "--origin",
             "200",
             "100",
@@ -567,6 +569,13 @@ mod cli {
         assert_eq!(written.cooling, drawn.cooling);
         let text = std::fs::read_to_string(&out).unwrap();
         assert!(text.contains("name = \"SCREWS: CIRCLE #"), "{text}");
+        // The screws vent (docs/model.md §1), the connector's keep-out not,
+        // in the drawing's table and in the file typed out alike.
+        let vents = |p: &Product| p.taboo.iter().filter(|z| z.vent).count();
+        assert_eq!((vents(&written), vents(&drawn)), (4, 4));
+        assert_eq!(written.taboo.len(), 5);
+        assert_eq!(text.matches("vent = true").count(), 4);
+        assert!(Masks::new(&drawn).has_vents());
         // An existing file is not replaced without --force.
         let again = timplan(&[
             "product",
