@@ -158,6 +158,9 @@ enum Polished {
 pub struct Polish {
     /// Robust evaluations spent (0 when there was nothing to polish).
     pub evaluations: usize,
+    /// Of those, how many went through the Hele-Shaw squeeze (the rest
+    /// were bounded by their heuristic score alone).
+    pub hele_shaw_evaluations: usize,
     /// The share of the runs' budget it was given.
     pub share: f64,
     /// The selected path's score, and the delivered one's.
@@ -374,10 +377,10 @@ pub fn deliver(
     };
     let budget = (polish_share * (config.runs * config.evaluations) as f64).ceil() as usize;
     let from = selected.polish_score();
-    let (delivered, spent) = if budget > 0 {
+    let (delivered, spent, squeezed) = if budget > 0 {
         polish(&judge, config, runs, &selected, budget, progress)?
     } else {
-        (selected, 0)
+        (selected, 0, 0)
     };
     let to = delivered.polish_score();
     runs.best_run = delivered.run;
@@ -391,6 +394,7 @@ pub fn deliver(
         heuristic_converged,
         polish: Polish {
             evaluations: spent,
+            hele_shaw_evaluations: squeezed,
             share: polish_share,
             from,
             to,
@@ -400,8 +404,8 @@ pub fn deliver(
 }
 
 /// Step 3: a CMA-ES from `selected` in its run's search space, scoring the
-/// polish score; returns the better of `selected` and its best, and the
-/// evaluations spent.
+/// polish score; returns the better of `selected` and its best, the
+/// evaluations spent, and how many of them went through Hele-Shaw.
 fn polish(
     judge: &Judge,
     config: &RunsConfig,
@@ -409,11 +413,11 @@ fn polish(
     selected: &Judged,
     budget: usize,
     progress: &Progress,
-) -> Result<(Judged, usize), RunsError> {
+) -> Result<(Judged, usize, usize), RunsError> {
     let run = &runs.runs[selected.run];
     let space = judge.problem.space(run.segments)?;
     if selected.best.x.len() != space.dimension() {
-        return Ok((selected.clone(), 0));
+        return Ok((selected.clone(), 0, 0));
     }
     let cmaes = CmaesConfig {
         mean0: selected.best.x.clone(),
@@ -424,7 +428,7 @@ fn polish(
         seed: run_seed(run.seed, 3),
     };
     let best: Mutex<Option<Judged>> = Mutex::new(None);
-    let mut spent = 0;
+    let (mut spent, mut squeezed) = (0, 0);
     minimize_batch(
         |candidates| {
             // The bound of a generation is the best score before it, so
@@ -457,6 +461,7 @@ fn polish(
                     }
                     Some(Polished::Judged(j)) => *j,
                 };
+                squeezed += 1;
                 let v = j.polish_score();
                 if kept.as_ref().is_none_or(|k| v < k.polish_score()) {
                     *kept = Some(j);
@@ -472,7 +477,7 @@ fn polish(
     )?;
     let polished = best.into_inner().expect("the polish's best");
     Ok(match polished {
-        Some(p) if p.polish_score() < selected.polish_score() => (p, spent),
-        _ => (selected.clone(), spent),
+        Some(p) if p.polish_score() < selected.polish_score() => (p, spent, squeezed),
+        _ => (selected.clone(), spent, squeezed),
     })
 }

@@ -77,9 +77,15 @@ pub fn background(scene: &Scene) -> Group {
 /// Both kinds of region outline, `px_wide` page pixels wide.
 fn outlines(scene: &Scene, frame: &Frame, px_wide: f64) -> Group {
     let w = px_wide * frame.mm_per_px();
-    Group::new()
+    let outlines = Group::new()
         .add(outline_layer(scene.cooling_regions, COOLING_EDGE, w))
-        .add(outline_layer(scene.taboo_regions, TABOO_EDGE, w))
+        .add(outline_layer(scene.taboo_regions, TABOO_EDGE, w));
+    let regions = || scene.cooling_regions.iter().chain(scene.taboo_regions);
+    if !regions().any(|r| r.vent) {
+        // A product without vents draws as before, byte for byte.
+        return outlines;
+    }
+    outlines
         .add(super::frame::vent_layer(scene.cooling_regions, w))
         .add(super::frame::vent_layer(scene.taboo_regions, w))
 }

@@ -119,6 +119,7 @@ impl Delivery {
                         "polish": {
                             "share": d.polish.share,
                             "evaluations": d.polish.evaluations,
+                            "hele_shaw_evaluations": d.polish.hele_shaw_evaluations,
                             "from": d.polish.from,
                             "to": d.polish.to,
                         },
