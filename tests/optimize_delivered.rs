@@ -209,3 +209,45 @@ outer = [[4.0, 4.0], [16.0, 4.0], [16.0, 16.0], [4.0, 16.0]]
     assert_eq!(best["delivered"]["selection"], "heuristic");
     assert_eq!(best["delivered"]["parts"][0], serde_json::json!({}));
 }
+
+#[test]
+fn a_split_products_join_is_chosen_on_the_whole_product_and_beats_both_plain_joins() {
+    use timplan::optimize::split::optimize_split;
+    // Sample E: two halves stitched on a bridge, where the halves' fronts
+    // meet; each half's delivered path is judged on its own window.
+    let product = Product::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("samples/e-split.toml"),
+    )
+    .unwrap();
+    let config = RunsConfig {
+        runs: 3,
+        evaluations: 200,
+        segments: SegmentRange { min: 4, max: 5 },
+        seed: 1,
+        selection: Selection::ROBUST,
+        ..RunsConfig::default()
+    };
+    let split = optimize_split(
+        &product,
+        ModelOptions::default(),
+        &config,
+        Some(2),
+        &Progress::default(),
+        None,
+    )
+    .unwrap();
+    let w = split
+        .whole
+        .expect("the join was chosen on the whole product");
+    let no_worse = |a: (f64, bool), b: (f64, bool)| (a.1 && !b.1) || (a.1 == b.1 && a.0 <= b.0);
+    assert!(no_worse(w.delivered, w.parts_alone), "{w:?}");
+    assert!(no_worse(w.delivered, w.heuristic), "{w:?}");
+    assert!(w.joins_tried > 1, "{w:?}");
+    // What is delivered is what the whole product says of the joined path.
+    let whole = Model::new(&product, ModelOptions::default());
+    let hs = crosscheck::hele_shaw_of(&whole);
+    let h = whole.evaluate(&split.path, &mut whole.workspace()).unwrap();
+    let s = hs.evaluate(&split.path, &mut hs.workspace()).unwrap();
+    assert_eq!(h.objective.max(s.objective), w.delivered.0);
+    assert_eq!(h, split.evaluation);
+}

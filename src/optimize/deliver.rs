@@ -189,7 +189,15 @@ pub struct Delivered {
     pub heuristic_run: usize,
     pub heuristic_converged: bool,
     pub polish: Polish,
+    /// For a product optimized in parts: this part's other choices, best
+    /// first by (usable, `R`), the heuristic's choice among them, so that
+    /// the join can be chosen on the whole product
+    /// (`super::split::join_delivered`). At most [`ALTERNATIVES`].
+    pub alternatives: Vec<Judged>,
 }
+
+/// How many other choices a part offers its join.
+pub const ALTERNATIVES: usize = 3;
 
 impl Delivered {
     /// Whether the delivered path is usable under both models.
@@ -383,6 +391,18 @@ pub fn deliver(
         (selected, 0, 0)
     };
     let to = delivered.polish_score();
+    let mut others: Vec<&Judged> = judged
+        .iter()
+        .filter(|j| j.best.path != delivered.best.path)
+        .collect();
+    others.sort_by(|a, b| b.usable.cmp(&a.usable).then(a.r.total_cmp(&b.r)));
+    let mut alternatives: Vec<Judged> = others.into_iter().take(ALTERNATIVES).cloned().collect();
+    if let Some(h) = &heuristic_choice
+        && h.best.path != delivered.best.path
+        && !alternatives.iter().any(|a| a.best.path == h.best.path)
+    {
+        alternatives.push(h.clone());
+    }
     runs.best_run = delivered.run;
     runs.converged = delivered.usable;
     runs.delivered = Some(Box::new(Delivered {
@@ -392,6 +412,7 @@ pub fn deliver(
         heuristic_choice,
         heuristic_run,
         heuristic_converged,
+        alternatives,
         polish: Polish {
             evaluations: spent,
             hele_shaw_evaluations: squeezed,

@@ -19,6 +19,7 @@
 //! says `None`, and nothing of this module runs.
 
 use super::machine::MachineLimits;
+use super::runs::BestPath;
 use super::runs::{Progress, RunsConfig};
 use super::split::{Joined, SplitError, SplitResult, SubArea, join_delivered, optimize_area};
 use crate::geom::{Point, dist, polyline_length};
@@ -99,12 +100,13 @@ pub fn optimize_groups(
 /// The best strokes of `areas` (groups) in product coordinates, in the
 /// travel order, each with its group's own amount scaled so that together
 /// they lay `whole`'s default amount.
-pub(super) fn travel_path(whole: &Model, areas: &[SubArea]) -> Path {
+pub(super) fn travel_path(whole: &Model, areas: &[SubArea], picked: &[&BestPath]) -> Path {
     let strokes: Vec<Stroke> = areas
         .iter()
-        .map(|area| {
+        .enumerate()
+        .map(|(i, area)| {
             let o = area.origin;
-            area.runs.best_path().path.strokes[0]
+            picked[i].path.strokes[0]
                 .iter()
                 .map(|p| [p[0] + o[0], p[1] + o[1]])
                 .collect()
@@ -117,7 +119,8 @@ pub(super) fn travel_path(whole: &Model, areas: &[SubArea]) -> Path {
     // their areas would starve one group and flood another.
     let own: Vec<f64> = areas
         .iter()
-        .map(|a| a.runs.best_path().evaluation.metrics.amount_mm3)
+        .enumerate()
+        .map(|(i, _)| picked[i].evaluation.metrics.amount_mm3)
         .collect();
     let scale = whole.default_amount_mm3 / own.iter().sum::<f64>();
     let mut ordered = Vec::with_capacity(strokes.len());

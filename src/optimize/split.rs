@@ -102,13 +102,17 @@ pub struct SplitResult {
 /// The delivered join against the heuristic one, on the whole product.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WholeVerdict {
-    /// `(R, usable)` of the parts' delivered paths joined.
+    /// `(R, usable)` of the join delivered.
     pub delivered: (f64, bool),
+    /// `(R, usable)` of the parts' own delivered paths joined, before the
+    /// join was chosen on the whole product.
+    pub parts_alone: (f64, bool),
     /// `(R, usable)` of the parts' heuristic choices joined.
     pub heuristic: (f64, bool),
-    /// Whether the parts' delivered paths were kept (else the heuristic
-    /// choices were: they did better on the whole product).
+    /// Whether every part's own delivered path was kept.
     pub delivered_kept: bool,
+    /// Joins scored on the whole product.
+    pub joins_tried: usize,
 }
 
 impl Joined {
@@ -200,13 +204,15 @@ impl SplitResult {
 }
 
 /// The parts' results joined ([`join_parts`]); where the parts carry
-/// delivered paths (`super::deliver`), the join is scored under both models
-/// on the whole product and set against the join of the parts' heuristic
-/// choices, and the better by (usable, `R`) is kept: each part was judged
-/// on its own window, which does not see what lies outside it (a taboo
-/// zone or the other pad that its squeezed-out paste reaches on the whole
-/// product), so the delivered parts can do worse together than the
-/// heuristic ones. Ties keep the delivered parts.
+/// delivered paths (`super::deliver`), the join is chosen on the whole
+/// product, under both models: each part was judged on its own window,
+/// which does not see what lies outside it (the other part's front that
+/// meets its own at a stitch point, a taboo zone its squeezed-out paste
+/// reaches), so the parts' delivered paths can do worse together than
+/// other choices. Starting from the delivered paths, each part in turn
+/// tries its alternatives (`Delivered::alternatives`, the heuristic's
+/// choice among them) with the others fixed, keeping a change that is
+/// better by (usable, `R`) on the whole product; two sweeps.
 pub(super) fn join_delivered(
     product: &Product,
     options: ModelOptions,
@@ -220,37 +226,96 @@ pub(super) fn join_delivered(
     }
     let whole = Model::new(product, options);
     let hele_shaw = crate::model::crosscheck::hele_shaw_of(&whole);
-    let delivered = whole_r(product, &hele_shaw, &path, &evaluation, machine)?;
-    let taken: Vec<Option<Box<crate::optimize::deliver::Delivered>>> =
-        areas.iter_mut().map(|a| a.runs.undeliver()).collect();
-    let (h_path, h_evaluation, h_score) = join_parts(product, options, joined, areas, machine)?;
-    let heuristic = whole_r(product, &hele_shaw, &h_path, &h_evaluation, machine)?;
+    // Choice 0 is the part's delivered path, k its alternative k − 1.
+    let options_of = |a: &SubArea| {
+        1 + a
+            .runs
+            .delivered
+            .as_ref()
+            .map_or(0, |d| d.alternatives.len())
+    };
+    let chosen = |choice: &[usize]| -> Vec<&BestPath> {
+        areas
+            .iter()
+            .zip(choice)
+            .map(|(a, &k)| match (k, &a.runs.delivered) {
+                (k, Some(d)) if k > 0 => &d.alternatives[k - 1].best,
+                _ => a.runs.best_path(),
+            })
+            .collect()
+    };
+    let mut choice = vec![0; areas.len()];
+    let mut best = (path, evaluation, score);
+    let mut best_r = whole_r(product, &hele_shaw, &best.0, &best.1, machine)?;
+    let delivered = best_r;
     let better = |a: (f64, bool), b: (f64, bool)| (a.1 && !b.1) || (a.1 == b.1 && a.0 < b.0);
-    if better(heuristic, delivered) {
-        return Ok((
-            h_path,
-            h_evaluation,
-            h_score,
-            Some(WholeVerdict {
-                delivered,
-                heuristic,
-                delivered_kept: false,
-            }),
-        ));
-    }
-    for (area, d) in areas.iter_mut().zip(taken) {
-        if let Some(d) = d {
-            area.runs.redeliver(d);
+    let mut tried = 1;
+    for _sweep in 0..2 {
+        let mut changed = false;
+        for i in 0..areas.len() {
+            for k in 0..options_of(&areas[i]) {
+                if k == choice[i] {
+                    continue;
+                }
+                let mut trial = choice.clone();
+                trial[i] = k;
+                let picked = chosen(&trial);
+                let joined_trial = join_picked(product, options, joined, areas, &picked, machine)?;
+                let r = whole_r(
+                    product,
+                    &hele_shaw,
+                    &joined_trial.0,
+                    &joined_trial.1,
+                    machine,
+                )?;
+                tried += 1;
+                if better(r, best_r) {
+                    (choice, best, best_r, changed) = (trial, joined_trial, r, true);
+                }
+            }
+        }
+        if !changed {
+            break;
         }
     }
+    // The heuristic choices joined, for the report.
+    let heuristic_picked: Vec<&BestPath> = areas
+        .iter()
+        .map(|a| match &a.runs.delivered {
+            Some(d) => a.runs.runs[d.heuristic_run]
+                .best
+                .as_ref()
+                .expect("the heuristic's run has a best path"),
+            None => a.runs.best_path(),
+        })
+        .collect();
+    let h = join_picked(product, options, joined, areas, &heuristic_picked, machine)?;
+    let heuristic = whole_r(product, &hele_shaw, &h.0, &h.1, machine)?;
+    // The parts' results are the paths the join took.
+    for (area, &k) in areas.iter_mut().zip(&choice) {
+        if k == 0 {
+            continue;
+        }
+        if let Some(d) = area.runs.delivered.as_mut() {
+            let taken = d.alternatives.remove(k - 1);
+            let old = std::mem::replace(&mut d.judged, taken);
+            d.alternatives.insert(0, old);
+            let (run, usable) = (d.judged.run, d.judged.usable);
+            area.runs.best_run = run;
+            area.runs.converged = usable;
+        }
+    }
+    let (path, evaluation, score) = best;
     Ok((
         path,
         evaluation,
         score,
         Some(WholeVerdict {
-            delivered,
+            delivered: best_r,
+            parts_alone: delivered,
             heuristic,
-            delivered_kept: true,
+            delivered_kept: choice.iter().all(|&k| k == 0),
+            joins_tried: tried,
         }),
     ))
 }
@@ -285,17 +350,31 @@ pub(super) fn join_parts(
     areas: &[SubArea],
     machine: Option<(&Profile, MachineLimits)>,
 ) -> Result<(Path, Evaluation, Option<MachineScore>), SplitError> {
+    let picked: Vec<&BestPath> = areas.iter().map(|a| a.runs.best_path()).collect();
+    join_picked(product, options, joined, areas, &picked, machine)
+}
+
+/// [`join_parts`] of `picked[i]`, the path taken from part `i`.
+fn join_picked(
+    product: &Product,
+    options: ModelOptions,
+    joined: Joined,
+    areas: &[SubArea],
+    picked: &[&BestPath],
+    machine: Option<(&Profile, MachineLimits)>,
+) -> Result<(Path, Evaluation, Option<MachineScore>), SplitError> {
     let whole = Model::new(product, options);
     let path = match joined {
         Joined::Stitched => {
             let strokes: Vec<Stroke> = areas
                 .iter()
                 .zip(&product.splits)
-                .map(|(area, split)| to_product(area, split))
+                .enumerate()
+                .map(|(i, (area, split))| to_product(area, picked[i], split))
                 .collect();
             Path::from_strokes(vec![join(strokes)])
         }
-        Joined::Travel => super::groups::travel_path(&whole, areas),
+        Joined::Travel => super::groups::travel_path(&whole, areas, picked),
     };
     let (evaluation, machine) = evaluate_whole(product, &whole, &path, machine)?;
     Ok((path, evaluation, machine))
@@ -369,9 +448,9 @@ pub(super) fn evaluate_whole(
 /// The best sub-path of `area` in product coordinates. Its fixed points are
 /// the split's own, bit for bit: shifting there and back could move a
 /// stitch point by a rounding error.
-fn to_product(area: &SubArea, split: &Split) -> Stroke {
+fn to_product(area: &SubArea, best: &BestPath, split: &Split) -> Stroke {
     let origin = area.origin;
-    let best = &area.runs.best_path().path;
+    let best = &best.path;
     let mut stroke: Stroke = best.strokes[0]
         .iter()
         .map(|p| [p[0] + origin[0], p[1] + origin[1]])

@@ -151,6 +151,9 @@ impl Delivery {
             "whole": self.whole.map(|w| json!({
                 "delivered_r": w.delivered.0,
                 "delivered_usable": w.delivered.1,
+                "parts_alone_r": w.parts_alone.0,
+                "parts_alone_usable": w.parts_alone.1,
+                "joins_tried": w.joins_tried,
                 "heuristic_choices_r": w.heuristic.0,
                 "heuristic_choices_usable": w.heuristic.1,
                 "delivered_kept": w.delivered_kept,
@@ -212,13 +215,18 @@ impl Delivery {
                 fixed(d.polish.to, 4),
             );
         }
-        if let Some(w) = self.whole
-            && !w.delivered_kept
-        {
+        if let Some(w) = self.whole {
             out += &format!(
-                "  on the whole product the parts' heuristic choices did better (R {} against {}), so they were kept\n",
+                "  the join chosen on the whole product among {} joins of the parts' choices: R {}{}; the parts' own delivered paths joined: {}; their heuristic choices joined: {}\n",
+                w.joins_tried,
+                fixed(w.delivered.0, 4),
+                if w.delivered_kept {
+                    " (the parts' own delivered paths)"
+                } else {
+                    ""
+                },
+                fixed(w.parts_alone.0, 4),
                 fixed(w.heuristic.0, 4),
-                fixed(w.delivered.0, 4)
             );
         }
         if !self.usable() {
