@@ -238,13 +238,14 @@ impl Delivery {
         out
     }
 
-    /// The report's line.
+    /// The report's line: the console's lines as one cell's sentences (a
+    /// table cell does not keep line breaks).
     pub fn report_line(&self) -> String {
         self.text()
             .lines()
             .map(str::trim)
             .collect::<Vec<_>>()
-            .join("\n")
+            .join(". ")
     }
 
     /// The physical risk worth a warning: air the Hele-Shaw model traps, or
