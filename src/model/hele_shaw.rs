@@ -12,7 +12,15 @@
 //! Cholesky does not fill outside) holds about `n · rows` entries. A round
 //! adds few full cells, and the factor's rows before the first cell that
 //! differs from the last system's numbering are kept, bit for bit what a
-//! factor from scratch would give.
+//! factor from scratch would give. So that this is most of the factor, a
+//! system keeps the last one's numbering and numbers only its new cells
+//! after the old ones (only their rows are factored), as long as the
+//! envelope stays within `GROWTH` (1.5) times that of the cells numbered
+//! afresh; past that, they are numbered afresh. The numbering thus depends
+//! on the squeeze's earlier rounds (never on an earlier squeeze: the
+//! factor is forgotten at a reset). The factor runs two rows at a time,
+//! so that their short dot products overlap (the same operations, in the
+//! same order, as row by row).
 //!
 //! Conjugate gradient then starts from the direct solution and checks the
 //! true residual against the tolerance; it iterates only if the direct
@@ -548,6 +556,10 @@ struct Envelope {
     rows: usize,
     /// This system's numbering, while it is compared with `order`.
     next: Vec<usize>,
+    /// The other candidate numbering (the old cells first) and numbers
+    /// to measure the envelope of either.
+    appended: Vec<usize>,
+    scratch: Vec<u32>,
     /// The number of each full cell in `order` (other cells: stale).
     number: Vec<u32>,
     /// Per unknown: first column of its row, and where the row starts in
@@ -568,6 +580,8 @@ impl Envelope {
             faces: Vec::with_capacity(cells),
             rows: 0,
             next: Vec::with_capacity(cells),
+            appended: Vec::with_capacity(cells),
+            scratch: vec![0; cells],
             number: vec![0; cells],
             first: Vec::with_capacity(cells),
             start: Vec::with_capacity(cells + 1),
@@ -609,6 +623,33 @@ impl Envelope {
             self.next.extend((lo..hi).filter(|&p| mask[p] != 0.0));
         }
         let n = self.next.len();
+        // Or the last factor's cells in their order, still unknowns, and
+        // the new ones after them in that numbering: the rows of the old
+        // cells stay as they are and only the new rows are factored. The
+        // new rows reach back to their neighbours' numbers, so the
+        // envelope grows; once it is more than `GROWTH` times the one
+        // numbered afresh, the cells are numbered afresh.
+        if self.rows > 0 {
+            let old = self.rows;
+            self.appended.clear();
+            self.appended.extend(
+                self.order[..old]
+                    .iter()
+                    .copied()
+                    .filter(|&p| mask[p] != 0.0),
+            );
+            for &p in &self.next {
+                let j = self.number[p] as usize;
+                if !(j < old && self.order[j] == p) {
+                    self.appended.push(p);
+                }
+            }
+            let fresh = envelope_size(w, &self.next, &mut self.scratch, mask);
+            let grown = envelope_size(w, &self.appended, &mut self.scratch, mask);
+            if grown as f64 <= GROWTH * fresh as f64 {
+                std::mem::swap(&mut self.next, &mut self.appended);
+            }
+        }
         // The rows kept: as long as the cells and their faces agree.
         let mut kept = 0;
         let last = self.rows.min(n);
@@ -667,28 +708,78 @@ impl Envelope {
             }
         }
         // Row-by-row Cholesky: L_ij = (A_ij − Σ_k L_ik L_jk) / L_jj over
-        // the columns both rows hold.
+        // the columns both rows hold. Two rows at a time: rows `i` and
+        // `i + 1` take their columns `j < i` from the same finished row `j`
+        // in one pass (two independent chains of short dot products that
+        // overlap), then row `i + 1` its column `i`; every entry is the
+        // same dot product, in the same order, as row by row.
         self.inv_diag.truncate(kept);
-        for i in kept..n {
+        let mut i = kept;
+        while i < n {
             let (fi, si) = (self.first[i], self.start[i]);
-            let (done, row) = self.factor.split_at_mut(si);
-            let row = &mut row[..i - fi + 1];
-            for j in fi..i {
-                let (fj, sj) = (self.first[j], self.start[j]);
-                // Σ_k over the columns both rows hold (the last ones, just
-                // found, in the dot product's tail).
-                let k0 = fi.max(fj);
-                let s = dot4(&row[k0 - fi..j - fi], &done[sj + k0 - fj..sj + j - fj]);
-                row[j - fi] = (row[j - fi] - s) * self.inv_diag[j];
+            let (done, rest) = self.factor.split_at_mut(si);
+            if i + 1 < n {
+                let fi1 = self.first[i + 1];
+                let (row, rest) = rest.split_at_mut(i - fi + 1);
+                let row1 = &mut rest[..i + 1 - fi1 + 1];
+                for j in fi.min(fi1)..i {
+                    let (fj, sj) = (self.first[j], self.start[j]);
+                    let rj = &done[sj..sj + j - fj];
+                    let inv = self.inv_diag[j];
+                    if j >= fi {
+                        let k0 = fi.max(fj);
+                        let s = dot4(&row[k0 - fi..j - fi], &rj[k0 - fj..]);
+                        row[j - fi] = (row[j - fi] - s) * inv;
+                    }
+                    if j >= fi1 {
+                        let k0 = fi1.max(fj);
+                        let s = dot4(&row1[k0 - fi1..j - fi1], &rj[k0 - fj..]);
+                        row1[j - fi1] = (row1[j - fi1] - s) * inv;
+                    }
+                }
+                let off = &row[..i - fi];
+                let pivot = row[i - fi] - dot4(off, off);
+                if !(pivot > 0.0) {
+                    return false;
+                }
+                let l = pivot.sqrt();
+                row[i - fi] = l;
+                let inv = 1.0 / l;
+                self.inv_diag.push(inv);
+                // Row `i + 1`, column `i` (row `i` now finished), and its
+                // pivot.
+                if i >= fi1 {
+                    let k0 = fi1.max(fi);
+                    let s = dot4(&row1[k0 - fi1..i - fi1], &row[k0 - fi..i - fi]);
+                    row1[i - fi1] = (row1[i - fi1] - s) * inv;
+                }
+                let off = &row1[..i + 1 - fi1];
+                let pivot = row1[i + 1 - fi1] - dot4(off, off);
+                if !(pivot > 0.0) {
+                    return false;
+                }
+                let l = pivot.sqrt();
+                row1[i + 1 - fi1] = l;
+                self.inv_diag.push(1.0 / l);
+                i += 2;
+            } else {
+                let row = &mut rest[..i - fi + 1];
+                for j in fi..i {
+                    let (fj, sj) = (self.first[j], self.start[j]);
+                    let k0 = fi.max(fj);
+                    let s = dot4(&row[k0 - fi..j - fi], &done[sj + k0 - fj..sj + j - fj]);
+                    row[j - fi] = (row[j - fi] - s) * self.inv_diag[j];
+                }
+                let off = &row[..i - fi];
+                let pivot = row[i - fi] - dot4(off, off);
+                if !(pivot > 0.0) {
+                    return false;
+                }
+                let l = pivot.sqrt();
+                row[i - fi] = l;
+                self.inv_diag.push(1.0 / l);
+                i += 1;
             }
-            let off = &row[..i - fi];
-            let pivot = row[i - fi] - dot4(off, off);
-            if !(pivot > 0.0) {
-                return false;
-            }
-            let l = pivot.sqrt();
-            row[i - fi] = l;
-            self.inv_diag.push(1.0 / l);
         }
         self.rows = n;
         // L y = b, then Lᵀ φ = y.
@@ -713,6 +804,30 @@ impl Envelope {
         }
         true
     }
+}
+
+/// How much larger than the envelope of the cells numbered afresh the
+/// envelope of the numbering that keeps the last factor's rows may grow.
+const GROWTH: f64 = 1.5;
+
+/// The entries of the envelope of the unknowns numbered by `order`
+/// (`number` is overwritten with the numbers).
+#[inline(always)]
+fn envelope_size(w: usize, order: &[usize], number: &mut [u32], mask: &[f64]) -> usize {
+    for (i, &p) in order.iter().enumerate() {
+        number[p] = i as u32;
+    }
+    let mut size = 0;
+    for (i, &p) in order.iter().enumerate() {
+        let mut f = i;
+        for q in [p - 1, p + 1, p - w, p + w] {
+            if mask[q] != 0.0 {
+                f = f.min(number[q] as usize);
+            }
+        }
+        size += i - f + 1;
+    }
+    size
 }
 
 /// `a · b` in four interleaved sums, then the rest in order (a fixed
