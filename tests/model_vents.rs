@@ -4,6 +4,8 @@
 //! are those where its own area fraction is at least 0.5, and the keys
 //! are read strictly.
 
+mod common;
+
 use timplan::model::{Model, ModelOptions, Routing};
 use timplan::path::Path;
 use timplan::product::{Masks, Product};
@@ -11,15 +13,7 @@ use timplan::product::{Masks, Product};
 /// A ring pad round a bolt boss: the boss a taboo circle inside the
 /// ring's hole, vented or not.
 fn ring(vent: bool) -> Product {
-    let circle = |r: f64| {
-        let points: Vec<String> = (0..32)
-            .map(|k| {
-                let a = 2.0 * std::f64::consts::PI * k as f64 / 32.0;
-                format!("[{:.4}, {:.4}]", 20.0 + r * a.cos(), 20.0 + r * a.sin())
-            })
-            .collect();
-        format!("[{}]", points.join(", "))
-    };
+    let circle = |r: f64| common::circle_ring([20.0, 20.0], r, 32);
     let text = format!(
         "name = \"ring\"\n[domain]\nwidth = 40.0\nheight = 40.0\n[process]\ngap = 0.25\n\
          bead_width = 1.6\n[[cooling]]\nouter = {}\nholes = [{}]\n[[taboo]]\n\

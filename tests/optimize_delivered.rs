@@ -15,15 +15,7 @@ use timplan::product::Product;
 /// A ring pad round a bolt boss (the kind of part where the heuristic's
 /// last escape channel traps air under Hele-Shaw), small enough for a test.
 fn ring() -> Product {
-    let circle = |r: f64| {
-        let points: Vec<String> = (0..24)
-            .map(|k| {
-                let a = 2.0 * std::f64::consts::PI * k as f64 / 24.0;
-                format!("[{:.4}, {:.4}]", 12.0 + r * a.cos(), 12.0 + r * a.sin())
-            })
-            .collect();
-        format!("[{}]", points.join(", "))
-    };
+    let circle = |r: f64| common::circle_ring([12.0, 12.0], r, 24);
     let text = format!(
         "name = \"ring\"\n[domain]\nwidth = 24.0\nheight = 24.0\ncell = 0.8\n[process]\n\
          gap = 0.25\nbead_width = 1.6\n[[cooling]]\nouter = {}\nholes = [{}]\n[[taboo]]\n\

@@ -96,3 +96,19 @@ end = [16.0, 8.0]
 window = [16.0, 0.0, 32.0, 16.0]
 start = [16.0, 8.0]
 "#;
+
+/// A product file's ring of `n` vertices on the circle of `radius` round
+/// `centre`, as `[[x, y], ...]` with 4 decimals.
+pub fn circle_ring(centre: [f64; 2], radius: f64, n: usize) -> String {
+    let points: Vec<String> = (0..n)
+        .map(|k| {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            format!(
+                "[{:.4}, {:.4}]",
+                centre[0] + radius * a.cos(),
+                centre[1] + radius * a.sin()
+            )
+        })
+        .collect();
+    format!("[{}]", points.join(", "))
+}
