@@ -235,6 +235,7 @@ fn fake_run(run: usize, objective: f64, converged: bool) -> RunResult {
         run,
         seed: run as u64,
         segments: 5,
+        arms_walk: false,
         evaluations: 1,
         not_settled: 0,
         restarts: 0,

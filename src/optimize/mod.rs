@@ -9,6 +9,7 @@ pub mod groups;
 pub mod machine;
 pub mod runs;
 pub mod search;
+pub mod skeleton;
 pub mod split;
 pub mod start;
 pub mod study;

@@ -246,6 +246,9 @@ pub struct RunResult {
     pub seed: u64,
     /// `K`.
     pub segments: usize,
+    /// The run started from the walk along the cooling surface's arms
+    /// ([`crate::optimize::skeleton`]) instead of its tour.
+    pub arms_walk: bool,
     pub evaluations: usize,
     /// Candidates whose squeeze did not settle (scored `+inf`).
     pub not_settled: usize,

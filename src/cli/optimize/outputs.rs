@@ -430,6 +430,18 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
             fixed(runs.median_best_objective(), 6),
             runs.runs.len()
         );
+        // A surface with arms: the tour label above is not what these
+        // runs started from (`timplan::optimize::skeleton`).
+        let walked: Vec<&timplan::optimize::runs::RunResult> =
+            runs.runs.iter().filter(|r| r.arms_walk).collect();
+        if let Some(k) = walked.iter().map(|r| r.segments).min() {
+            let _ = writeln!(
+                out,
+                "  {label}the cooling surface has arms: {}/{} runs started from a walk along them, in one phase on the product's cells, with K ≥ {k}",
+                walked.len(),
+                runs.runs.len()
+            );
+        }
         // `--from`: each run scored the given strokes (cut into its
         // segments) first; say whether the search found anything better.
         if let (Some(file), Some(&given)) = (run.from, best.history.first()) {

@@ -82,6 +82,7 @@ use crate::model::{Evaluation, Model, Workspace};
 use crate::optimize::cmaes::{CmaesConfig, Minimized, minimize_batch};
 use crate::optimize::machine::MachineScore;
 use crate::optimize::search::{SearchSpace, subdivide};
+use crate::optimize::skeleton::arms_walk;
 use crate::optimize::start::tour;
 use crate::path::Path;
 use rayon::prelude::*;
@@ -232,7 +233,18 @@ pub fn run_one(
     progress: &Progress,
     coarse_model: Option<&Model>,
 ) -> Result<RunResult, RunsError> {
-    let segments = config.segments.for_run(i);
+    // A surface with arms (an E, a comb): the run starts from the walk
+    // along them, with at least its segments (`super::super::skeleton`).
+    let arms = match config.strategy {
+        Strategy::CoarseToFine {
+            start: Start::Tour { sigma0 },
+            ..
+        } if problem.from.is_none() && problem.start.is_none() && problem.end.is_none() => {
+            arms_walk(problem.model, problem.window).map(|walk| (walk, sigma0))
+        }
+        _ => None,
+    };
+    let segments = config.segments.for_run(i).max(arms.as_ref().map_or(0, |(w, _)| w.len() - 1));
     let space = problem.space(segments)?;
     let seed = run_seed(config.seed, i);
     let mut evaluator = Evaluator::new(problem, progress);
@@ -246,6 +258,16 @@ pub fn run_one(
     let budget = config.evaluations;
     let coarse_segments = segments.div_ceil(2);
     let (history, restarts) = match (config.strategy, problem.from) {
+        // One phase on the product's model from the walk, cut into K
+        // segments: halving them, as the coarse phase does, would lose arms.
+        _ if arms.is_some() => {
+            let (walk, sigma0) = arms.as_ref().map(|(w, s)| (w.as_slice(), *s)).unwrap_or_default();
+            let mean0 = space.encode(&subdivide(walk, segments));
+            let only = evaluator.phase(&cmaes(mean0, sigma0, seed), budget, config, &space, |x| {
+                x.to_vec()
+            })?;
+            (only.best_so_far, only.restarts)
+        }
         (Strategy::FromPath { sigma0 }, Some(from)) => {
             // The given strokes first, so that no run ends worse than them.
             let cut: Vec<Vec<_>> = from
@@ -354,6 +376,7 @@ pub fn run_one(
         run: i,
         seed,
         segments,
+        arms_walk: arms.is_some(),
         evaluations: history.len(),
         not_settled: evaluator.not_settled,
         restarts,
