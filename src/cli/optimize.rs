@@ -18,6 +18,7 @@ use timplan::model::{Model, ModelOptions};
 use timplan::optimize::cmaes::Restarts;
 use timplan::optimize::groups::{Strokes, optimize_groups, separate_groups};
 use timplan::optimize::machine::{MachineAware, MachineLimits};
+use timplan::optimize::runs::finalists;
 use timplan::optimize::runs::{
     Problem, Progress, Runs, RunsConfig, SegmentRange, Selection, Strategy, optimize,
 };
@@ -26,6 +27,7 @@ use timplan::product::{CoolingGroup, Product};
 
 mod baseline;
 mod delivered;
+mod estimate;
 mod machine;
 mod outputs;
 mod report;
@@ -240,6 +242,28 @@ pub fn run(args: Args) -> Result<Outcome> {
     let total = config.runs * config.evaluations * areas + polish_evaluations(&config) * areas;
     let progress = Progress::default();
     let bar = super::progress_bar(total as u64, "evaluations", args.quiet);
+    // Said before the work (issue 32): a short timing × the budget.
+    let workers = threads.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    if !args.quiet {
+        let window = [0.0, 0.0, product.domain.width, product.domain.height];
+        let searched = config.runs * config.evaluations * areas;
+        let robust = match config.selection {
+            Selection::Robust { .. } => (polish_evaluations(&config) + finalists::KEPT * config.runs) * areas,
+            Selection::Heuristic => 0,
+        };
+        if let Some(e) = estimate::estimate(&model, window, &config, searched, robust, workers) {
+            eprintln!(
+                "optimizing {}: {total} evaluations, about {} on {workers} thread(s) ({:.2} ms per evaluation, timed now{})",
+                args.product.display(),
+                estimate::duration_text(e.seconds),
+                1e3 * e.per_evaluation_s,
+                if profile.is_some() { "; the machine's planning comes on top" } else { "" }
+            );
+        }
+    }
+    let mut quarters = (bar.is_hidden() && !args.quiet).then(|| estimate::Quarters::new(total));
 
     let started = Instant::now();
     let optimized = std::thread::scope(|scope| {
@@ -264,6 +288,12 @@ pub fn run(args: Args) -> Result<Outcome> {
             let best = progress.best_objective();
             if best.is_finite() {
                 bar.set_message(format!("best {best:.5}"));
+            }
+            if let Some(line) = quarters
+                .as_mut()
+                .and_then(|q| q.line(progress.evaluations(), best))
+            {
+                eprintln!("{line}");
             }
             std::thread::sleep(Duration::from_millis(100));
         }
