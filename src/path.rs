@@ -4,11 +4,35 @@
 //!
 //! `path.json` is `{"strokes": [[[x, y], ...], ...]}` with optional
 //! `amount_mm3`, `lambda_mm3_per_mm` (one list per stroke, one value per
-//! segment) and `dots` (`[[x, y, volume_mm3], ...]`). Other keys are kept
-//! (so that a result file can carry metrics) and ignored by the model.
+//! segment) and `dots` (`[[x, y, volume_mm3], ...]`), and a `comment`.
+//! The keys that timplan's own result files add (`best.json`'s metrics,
+//! configuration, …: [`RESULT_KEYS`]) are kept and ignored by the model.
+//! Any other key is refused (issue 28): `"amount": 400` was once evaluated
+//! at the default 1 350 mm³ without a word, and a misspelled
+//! `lamda_mm3_per_mm` laid the product's amount instead of the program's.
 
 use crate::geom::{Point, dist};
 use serde_json::{Map, Value};
+
+/// The keys a path file may have: the path's own.
+pub const PATH_KEYS: [&str; 5] = ["strokes", "amount_mm3", "lambda_mm3_per_mm", "dots", "comment"];
+
+/// The keys timplan's result files (`best.json`) carry beside the path's,
+/// so that a result can be read back as a path.
+pub const RESULT_KEYS: [&str; 12] = [
+    "product",
+    "model_version",
+    "converged",
+    "metrics",
+    "delivered",
+    "regions",
+    "run",
+    "areas",
+    "travel_mm",
+    "config",
+    "machine",
+    "stroke_feeds_mm_per_min",
+];
 
 /// One uninterrupted polyline, dispensed with the nozzle on.
 pub type Stroke = Vec<Point>;
@@ -141,6 +165,24 @@ impl Path {
                 "missing; expected a list of strokes, each a list of [x, y] points".into(),
             )
         })?;
+        if let Some(key) = map
+            .keys()
+            .find(|k| !PATH_KEYS.contains(&k.as_str()) && !RESULT_KEYS.contains(&k.as_str()))
+        {
+            let hint = PATH_KEYS
+                .iter()
+                .find(|known| resembles(key, known))
+                .map_or_else(String::new, |known| format!(" (did you mean \"{known}\"?)"));
+            return Err(err(
+                key,
+                format!(
+                    "unknown key{hint}; a path file has \"strokes\" and may have \"amount_mm3\", \
+                     \"lambda_mm3_per_mm\", \"dots\" and \"comment\" (and the keys of a \
+                     timplan result file: {})",
+                    RESULT_KEYS.join(", ")
+                ),
+            ));
+        }
         let strokes_list = as_array(&strokes_value, "strokes", "a list of strokes", &err)?;
         let mut strokes = Vec::with_capacity(strokes_list.len());
         for (i, stroke) in strokes_list.iter().enumerate() {
@@ -333,6 +375,31 @@ fn kind(v: &Value) -> String {
     }
 }
 
+/// Whether `key` looks like a slip for `known`: one is the start of the
+/// other (`amount` for `amount_mm3`), or they differ by at most two edits
+/// (`lamda_mm3_per_mm`).
+fn resembles(key: &str, known: &str) -> bool {
+    let (a, b): (Vec<char>, Vec<char>) = (
+        key.to_lowercase().chars().collect(),
+        known.chars().collect(),
+    );
+    if a.len() >= 3 && (b.starts_with(&a) || a.starts_with(&b)) {
+        return true;
+    }
+    // Levenshtein distance, one row at a time.
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let here = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(here + 1);
+            prev = here;
+        }
+    }
+    row[b.len()] <= 2
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -358,6 +425,25 @@ mod tests {
         assert_eq!(p.extra["run"], 7);
         let back = Path::from_json_value(p.to_json_value(), "again").unwrap();
         assert_eq!(back, p);
+    }
+
+    #[test]
+    fn unknown_keys_are_refused_with_the_key_and_what_was_meant() {
+        let message = |text: &str| Path::from_json_str(text, "p.json").unwrap_err().to_string();
+        let m = message(r#"{"strokes": [[[0, 0], [1, 0]]], "amount": 400}"#);
+        assert!(m.starts_with("p.json: amount: unknown key"), "{m}");
+        assert!(m.contains(r#"did you mean "amount_mm3"?"#), "{m}");
+        let m = message(r#"{"strokes": [[[0, 0], [1, 0]]], "lamda_mm3_per_mm": [[1]]}"#);
+        assert!(m.contains(r#"did you mean "lambda_mm3_per_mm"?"#), "{m}");
+        let m = message(r#"{"strokes": [[[0, 0], [1, 0]]], "speed": 3}"#);
+        assert!(m.contains("unknown key; a path file has"), "{m}");
+        // A result file reads back as a path, and a comment is kept.
+        let p = Path::from_json_str(
+            r#"{"strokes": [[[0, 0], [1, 0]]], "comment": "x", "metrics": {}, "config": {}}"#,
+            "best.json",
+        )
+        .unwrap();
+        assert_eq!(p.extra["comment"], "x");
     }
 
     #[test]
