@@ -73,6 +73,23 @@ pub fn ensure_writable_dir(dir: &Path) -> Result<(), WriteError> {
     Ok(())
 }
 
+/// Everything that would make [`write_atomic`] of `output` fail, checked
+/// before the work that computes it (issue 28: `compare` once computed for
+/// 40 s, then said the picture already existed): it is one of `inputs`,
+/// it exists and `force` is not given, or its folder takes no new file.
+pub fn ensure_can_write(output: &Path, inputs: &[&Path], force: bool) -> Result<(), WriteError> {
+    ensure_not_input(output, inputs)?;
+    if !force && output.exists() {
+        return Err(WriteError::Exists {
+            path: output.to_path_buf(),
+        });
+    }
+    match output.parent() {
+        Some(d) if !d.as_os_str().is_empty() => ensure_writable_dir(d),
+        _ => ensure_writable_dir(Path::new(".")),
+    }
+}
+
 /// Refuses to write over any of `inputs` (compared after canonicalisation).
 pub fn ensure_not_input(output: &Path, inputs: &[&Path]) -> Result<(), WriteError> {
     let out = match std::fs::canonicalize(output) {
@@ -95,6 +112,19 @@ pub fn ensure_not_input(output: &Path, inputs: &[&Path]) -> Result<(), WriteErro
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_output_is_checked_before_the_work_as_the_write_would() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("product.toml");
+        std::fs::write(&input, "x").unwrap();
+        let out = dir.path().join("compare.svg");
+        ensure_can_write(&out, &[&input], false).unwrap();
+        std::fs::write(&out, "old").unwrap();
+        assert!(matches!(ensure_can_write(&out, &[&input], false), Err(WriteError::Exists { .. })));
+        ensure_can_write(&out, &[&input], true).unwrap();
+        assert!(matches!(ensure_can_write(&input, &[&input], true), Err(WriteError::IsInput { .. })));
+    }
 
     /// sysfs is read-only even for root: a folder that exists but takes no
     /// new file, wherever the tests run as root.

@@ -34,9 +34,10 @@ pub struct Args {
 pub fn run(args: Args) -> Result<Outcome> {
     let (product, path) = args.input.load()?;
     if let Some(out) = &args.output {
-        fsio::ensure_not_input(
+        fsio::ensure_can_write(
             out,
             &[args.input.product.as_path(), args.input.path.as_path()],
+            args.force,
         )?;
     }
     let checked = Crosschecked::evaluate(&product, &path)?;

@@ -43,7 +43,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         .transpose()?;
     let mut inputs_given = vec![args.product.as_path()];
     inputs_given.extend(args.path.as_deref());
-    fsio::ensure_not_input(&args.output, &inputs_given)?;
+    fsio::ensure_can_write(&args.output, &inputs_given, args.force)?;
     let model = Model::new(&product, args.model.options());
     let mut ws = model.workspace();
     let svg = match &path {
