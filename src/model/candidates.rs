@@ -13,9 +13,16 @@
 //! - otherwise (and at once for a sender whose window held nothing the
 //!   last time: `d_min` never falls) the row search gives `d_min`, and the
 //!   kernel is packed from the annulus `d_min ≤ d ≤ d_min + 3τ` into two
-//!   words (rows read by rotates) or, farther from the front, four (rows
-//!   read by shifts); past those (`d_min` ≳ 26, or grids over 64 wide) it
+//!   words or, farther from the front, four; past those (`d_min` ≳ 26) it
 //!   is read row by row into a list.
+//!
+//! A row is `⌈w/64⌉` words, with an empty word either side; every route
+//! reads 64 columns from any column at once ([`Candidates::cols`]: one
+//! word shifted on grids up to 64 wide, two words joined by a funnel shift
+//! on wider ones), so one code path serves every width. The order in which
+//! a kernel's weights are summed fixes the last bits of its total, and so
+//! of every result: [`Order`] keeps, for each width, the order its kernels
+//! have always had.
 
 use std::sync::Arc;
 
@@ -27,7 +34,7 @@ pub const REACH_CELLS: f64 = 3.0 * TAU_CELLS;
 const TABLE_D2: usize = 1024;
 /// More than `max_d2 − d2min` for any `d2min < TABLE_D2` (3·31 + 3).
 const REACH_D2: usize = 128;
-// A row with no candidate reads as 64² (see `nearest_d2_one_word`).
+// A row with no candidate reads as 64² (see `nearest_d2_near`).
 const _: () = assert!(64 * 64 >= TABLE_D2);
 /// Empty rows above and below the grid, so that searches within the
 /// tables' reach (`d_min < 32` plus `3τ`) never test for the edge.
@@ -42,6 +49,21 @@ const ANNULUS_WORDS: usize = 2;
 const ANNULUS_BITS: usize = 64 * ANNULUS_WORDS;
 const WIDE_WORDS: usize = 4;
 const WIDE_BITS: usize = 64 * WIDE_WORDS;
+
+/// The order in which a kernel's cells are summed (its weights' total is a
+/// floating-point sum) and sent. Each kind of grid keeps the order its
+/// kernels have always had, so every width gives the bits it gave before
+/// the wide rows had the fast routes; both orders are the spec's sum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Order {
+    /// Grids of one word a row: the sender's row, then at each `|dy|` the
+    /// row above (`−dy`) and the row below, each left to right; the
+    /// window's total summed by its rows.
+    CentreOut,
+    /// Wider grids: the rows in increasing `y`, each left to right, summed
+    /// one cell at a time: the order of [`Candidates::list_wide`].
+    Rows,
+}
 
 /// Candidate flags of a padded grid, one bit per cell, with the memo of
 /// the window; the tables they are read with are shared.
@@ -59,6 +81,10 @@ pub struct Candidates {
     /// and count the senders whose window was skipped.
     #[cfg(test)]
     pub check: Option<usize>,
+    /// Tests: read every kernel by [`Candidates::list_wide`], the route
+    /// that wider rows took before they had the others, to compare bits.
+    #[cfg(test)]
+    pub reference: bool,
 }
 
 /// What reading the candidates of a padded grid needs and never changes:
@@ -67,7 +93,11 @@ pub struct Candidates {
 pub struct Tables {
     w: usize,
     h: usize,
+    /// Words a row (`⌈w/64⌉`), and words from one row to the next (an
+    /// empty word either side).
     words: usize,
+    stride: usize,
+    order: Order,
     /// `(x, y)` of every cell, so that no hot path divides by `w`.
     xy: Vec<(u32, u32)>,
     /// `exp(−(√d2 − √d2min)/τ)` for `d2min < TABLE_D2`, by `row[d2min] + d2 − d2min`.
@@ -90,36 +120,33 @@ pub struct Tables {
     wide: Vec<Annulus<WIDE_WORDS, WIDE_BITS>>,
 }
 
-/// The kernel cells of one `d_min²` for one-word rows: every cell with
-/// `d_min² ≤ d² ≤ max_d2`, as one [`Piece`] per row offset `|dy|`.
+/// The kernel cells of one `d_min²`: every cell with
+/// `d_min² ≤ d² ≤ max_d2`, as one [`Piece`] per row offset `dy`.
 /// Nothing lies nearer than `d_min`, so these cells hold every candidate
 /// in reach. A sender's candidates in the pieces, packed side by side, are
 /// at most `W` words (`N = 64·W` bits): the kernel is read with one bit
-/// loop per word instead of one per row. Rows are packed in the order the row
-/// search reads them (the sender's row, then above and below at each
-/// `|dy|`), each left to right, so the weights are summed in the same
+/// loop per word instead of one per row. Rows are packed in the grid's
+/// [`Order`], each left to right, so the weights are summed in the same
 /// order as [`Candidates::kernel`] sums them.
 #[derive(Debug, Clone)]
 struct Annulus<const W: usize, const N: usize> {
-    /// The sender's own row, in word 0.
-    centre: Piece,
-    /// The row pairs of word 0, then those of word 1, …: word `k`'s end
-    /// at `ends[k]`.
+    /// The rows of word 0, then those of word 1, …: word `k`'s end at
+    /// `ends[k]`.
     pieces: Vec<Piece>,
     ends: [usize; W],
     /// Every packed bit's cell, as [`PackedKernel::entry`] reads it.
     cells: [u32; N],
 }
 
-/// The cells of the rows `±dy` of an [`Annulus`] (the same on both, which
-/// share one word): the span `−a ≤ dx ≤ a`, less the cells nearer than
-/// `d_min` in its middle when there are any (`|dx| < b`). Those are never
-/// candidates, so the span is read as one word and the middle squeezed
-/// out by a shift: the two runs `[−a, −b]` and `[b, a]` land side by side.
+/// The cells of the row `dy` of an [`Annulus`]: the span `−a ≤ dx ≤ a`,
+/// less the cells nearer than `d_min` in its middle when there are any
+/// (`|dx| < b`). Those are never candidates, so the span is read as one
+/// word and the middle squeezed out by a shift: the two runs `[−a, −b]`
+/// and `[b, a]` land side by side.
 #[derive(Debug, Clone, Copy, Default)]
 struct Piece {
-    /// The row offset `|dy|` (below 32).
-    dy: u8,
+    /// The row offset `dy` (`|dy|` below 32).
+    dy: i8,
     /// `−a`, the `dx` of the span's first cell.
     dx: i8,
     /// `64 −` the span's length: its mask is `u64::MAX >> cut`.
@@ -128,9 +155,8 @@ struct Piece {
     left: u8,
     /// The cells squeezed out of the middle (`2b − 1`, or 0).
     gap: u8,
-    /// The first bit of the row above (`−dy`) and of the row below within
-    /// their packed word (rows never straddle).
-    pos: [u8; 2],
+    /// The row's first bit within its packed word (rows never straddle).
+    pos: u8,
 }
 
 /// The 7×7 window around a sender, which holds its whole kernel when its
@@ -152,7 +178,9 @@ struct Window {
     nearest: [(u64, usize); WINDOW_NEAREST],
     /// The summed weight of every pattern of one window row, by
     /// `ring · 1024 + row · 128 + pattern`, so that a kernel's total is
-    /// one look-up per row instead of a loop over its bits.
+    /// one look-up per row instead of a loop over its bits
+    /// ([`Order::CentreOut`]; [`Order::Rows`] sums bit by bit, once per
+    /// pattern, in the memo).
     row_total: Vec<f64>,
 }
 
@@ -253,6 +281,11 @@ impl Tables {
     /// The tables of a padded grid `w × h`.
     pub fn new(w: usize, h: usize) -> Tables {
         let words = w.div_ceil(64);
+        let order = if words == 1 {
+            Order::CentreOut
+        } else {
+            Order::Rows
+        };
         let mut weight_row = Vec::with_capacity(TABLE_D2);
         let mut weights = Vec::new();
         for d2min in 0..TABLE_D2 {
@@ -305,15 +338,17 @@ impl Tables {
             .unwrap_or(0);
         let span_of = |d2min: usize| &spans[span_row[d2min]..span_row[d2min + 1]];
         let annuli: Vec<_> = (0..TABLE_D2)
-            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), true))
+            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), order))
             .collect();
         let wide = (annuli.len()..TABLE_D2)
-            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), false))
+            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), order))
             .collect();
         Tables {
             w,
             h,
             words,
+            stride: words + 2,
+            order,
             xy: (0..w * h)
                 .map(|p| ((p % w) as u32, (p / w) as u32))
                 .collect(),
@@ -338,7 +373,7 @@ impl Candidates {
     /// Candidates read with shared `tables`.
     pub fn with_tables(tables: Arc<Tables>) -> Candidates {
         Candidates {
-            bits: vec![0; tables.words * (tables.h + 2 * GUARD)],
+            bits: vec![0; tables.stride * (tables.h + 2 * GUARD)],
             memo: vec![
                 Memo {
                     key: NO_PATTERN,
@@ -349,6 +384,8 @@ impl Candidates {
             deep: vec![false; tables.w * tables.h],
             #[cfg(test)]
             check: None,
+            #[cfg(test)]
+            reference: false,
             t: tables,
         }
     }
@@ -378,42 +415,62 @@ impl Candidates {
 
     #[inline(always)]
     fn kernel_by_route<'a>(&'a mut self, p: usize, list: &mut Vec<(usize, f64)>) -> Kernel<'a> {
+        #[cfg(test)]
+        if self.reference {
+            let total = self.list_wide(p, list);
+            return Kernel::Listed(Listed {
+                total,
+                entries: list.len(),
+            });
+        }
         if self.t.words == 1 {
-            let windowed = if self.deep[p] {
-                Windowed::Beyond
-            } else {
-                self.window_kernel(p)
-            };
-            let d2min = match windowed {
-                Windowed::Kernel {
+            self.route::<true>(p, list)
+        } else {
+            self.route::<false>(p, list)
+        }
+    }
+
+    /// [`Candidates::kernel_by_route`] on rows of one word (`ONE`) or more.
+    #[inline(always)]
+    fn route<'a, const ONE: bool>(
+        &'a mut self,
+        p: usize,
+        list: &mut Vec<(usize, f64)>,
+    ) -> Kernel<'a> {
+        let windowed = if self.deep[p] {
+            Windowed::Beyond
+        } else {
+            self.window_kernel::<ONE>(p)
+        };
+        let d2min = match windowed {
+            Windowed::Kernel {
+                bits,
+                entries,
+                ring,
+                total,
+            } => {
+                return Kernel::Near(NearKernel {
                     bits,
                     entries,
-                    ring,
+                    weight: &self.t.window.weight[ring % WINDOW_RINGS],
+                    offset: &self.t.window.offset,
                     total,
-                } => {
-                    return Kernel::Near(NearKernel {
-                        bits,
-                        entries,
-                        weight: &self.t.window.weight[ring % WINDOW_RINGS],
-                        offset: &self.t.window.offset,
-                        total,
-                    });
-                }
-                Windowed::Nearest(d2min) => Some(d2min),
-                Windowed::Beyond => {
-                    self.deep[p] = true;
-                    self.nearest_d2_one_word(p)
-                }
-            };
-            if let Some(d2min) = d2min {
-                if let Some(ann) = self.t.annuli.get(d2min) {
-                    return Kernel::Packed(self.packed::<_, _, true>(p, d2min, ann));
-                }
-                return match self.t.wide.get(d2min - self.t.annuli.len()) {
-                    Some(ann) => Kernel::Wide(self.packed::<_, _, false>(p, d2min, ann)),
-                    None => Kernel::Listed(self.list_one_word(p, d2min, list)),
-                };
+                });
             }
+            Windowed::Nearest(d2min) => Some(d2min),
+            Windowed::Beyond => {
+                self.deep[p] = true;
+                self.nearest_d2_near::<ONE>(p)
+            }
+        };
+        if let Some(d2min) = d2min {
+            if let Some(ann) = self.t.annuli.get(d2min) {
+                return Kernel::Packed(self.packed::<_, _, ONE>(p, d2min, ann));
+            }
+            return match self.t.wide.get(d2min - self.t.annuli.len()) {
+                Some(ann) => Kernel::Wide(self.packed::<_, _, ONE>(p, d2min, ann)),
+                None => Kernel::Listed(self.list_near::<ONE>(p, d2min, list)),
+            };
         }
         let total = self.list_wide(p, list);
         Kernel::Listed(Listed {
@@ -424,30 +481,27 @@ impl Candidates {
 
     /// What the 7×7 window around `p` decides.
     #[inline(always)]
-    fn window_kernel(&mut self, p: usize) -> Windowed {
+    fn window_kernel<const ONE: bool>(&mut self, p: usize) -> Windowed {
         const R: usize = WINDOW_R;
         const SIDE: usize = 2 * R + 1;
-        // One-word rows with `R` spare bits for the shift.
-        if self.t.w + R > 64 {
+        // One-word rows of more than `64 − R` cells have always gone
+        // without the window (it was read by rotates): kept, so that their
+        // senders take the routes, and so the sums, they always took.
+        if ONE && self.t.w + R > 64 {
             return Windowed::Beyond;
         }
         let (sx, sy) = self.xy(p);
         let win = &self.t.window;
         let mut bits = 0u64;
         // Rows off the grid are guard rows and hold nothing.
-        let rows: &[u64; SIDE] = self.bits[sy + GUARD - R..][..SIDE]
-            .try_into()
-            .expect("the window's rows are within the guard rows");
-        for (k, &row) in rows.iter().enumerate() {
-            // `w + R ≤ 64`: the bits rotated in from either end are
-            // columns at or past `w`, which hold nothing.
-            let cols = row.rotate_right((sx as u32).wrapping_sub(R as u32));
+        for k in 0..SIDE {
+            let cols = self.cols::<ONE>(sy + GUARD - R + k, sx as isize - R as isize);
             bits |= (cols & ((1 << SIDE) - 1)) << (SIDE * k);
         }
         let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - MEMO_BITS)) as usize;
         let memo = &mut self.memo[slot];
         if memo.key & PATTERN != bits {
-            *memo = decide(win, bits);
+            *memo = decide(win, bits, self.t.order);
         }
         let k = (memo.key >> 56) as usize;
         if k >= WINDOW_RINGS {
@@ -464,13 +518,33 @@ impl Candidates {
         }
     }
 
+    /// Columns `x0 … x0 + 63` of the row `g` of `bits` (a grid row plus
+    /// `GUARD`) as one word, bit 0 for column `x0`; columns off the grid
+    /// read 0. On one-word rows (`ONE`) the row shifted, for
+    /// `−64 < x0 < 64`; on wider rows two words joined by a funnel shift,
+    /// for `−64 ≤ x0 < 64·words` (the empty word either side).
+    #[inline(always)]
+    fn cols<const ONE: bool>(&self, g: usize, x0: isize) -> u64 {
+        let row = g * self.t.stride + 1;
+        if ONE {
+            let word = self.bits[row];
+            (word >> x0.max(0)) << (-x0).max(0)
+        } else {
+            let i = (x0 + 64) as usize;
+            let at = row - 1 + i / 64;
+            let pair = (self.bits[at + 1] as u128) << 64 | self.bits[at] as u128;
+            (pair >> (i % 64)) as u64
+        }
+    }
+
     /// Writes every candidate cell to `out` in row order and returns how
     /// many there are (`out` holds at least one slot per cell).
     pub fn list(&self, out: &mut [usize]) -> usize {
         let mut n = 0;
         for y in 0..self.t.h {
+            let row = (y + GUARD) * self.t.stride + 1;
             for wi in 0..self.t.words {
-                let mut word = self.bits[(y + GUARD) * self.t.words + wi];
+                let mut word = self.bits[row + wi];
                 while word != 0 {
                     out[n] = y * self.t.w + wi * 64 + word.trailing_zeros() as usize;
                     n += 1;
@@ -498,9 +572,14 @@ impl Candidates {
         (x as usize, y as usize)
     }
 
+    /// The word of `bits` that holds cell `(x, y)`, and its bit.
+    fn word_of(&self, x: usize, y: usize) -> (usize, u64) {
+        ((y + GUARD) * self.t.stride + 1 + x / 64, 1u64 << (x % 64))
+    }
+
     pub fn set(&mut self, p: usize, on: bool) {
         let (x, y) = self.xy(p);
-        let (i, bit) = ((y + GUARD) * self.t.words + x / 64, 1u64 << (x % 64));
+        let (i, bit) = self.word_of(x, y);
         if on {
             self.bits[i] |= bit;
         } else {
@@ -510,7 +589,8 @@ impl Candidates {
 
     pub fn get(&self, p: usize) -> bool {
         let (x, y) = self.xy(p);
-        self.bits[(y + GUARD) * self.t.words + x / 64] >> (x % 64) & 1 == 1
+        let (i, bit) = self.word_of(x, y);
+        self.bits[i] & bit != 0
     }
 
     /// The distance along row `y` from column `x` to its nearest
@@ -518,15 +598,16 @@ impl Candidates {
     #[inline(always)]
     fn nearest_in_row(&self, y: usize, x: usize) -> usize {
         if self.t.words == 1 {
-            // One word per row (grids up to 62 cells wide).
-            let d = row_distance(self.bits[y + GUARD], x);
+            // One word per row (grids up to 64 cells wide).
+            let d = row_distance(self.bits[(y + GUARD) * self.t.stride + 1], x);
             return if d < 64 { d } else { usize::MAX };
         }
         self.nearest_in_wide_row(y, x).unwrap_or(usize::MAX)
     }
 
     fn nearest_in_wide_row(&self, y: usize, x: usize) -> Option<usize> {
-        let row = &self.bits[(y + GUARD) * self.t.words..(y + GUARD + 1) * self.t.words];
+        let first = (y + GUARD) * self.t.stride + 1;
+        let row = &self.bits[first..first + self.t.words];
         let (wi, bi) = (x / 64, x % 64);
         let mut best: Option<usize> = None;
         let mut word = row[wi] & (!0u64 << bi);
@@ -580,17 +661,24 @@ impl Candidates {
     /// `d_min + 3τ` of `p`, weights `exp(−(d − d_min)/τ)`, and returns their
     /// sum (0 when there is no candidate at all).
     pub fn kernel(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
-        if self.t.words == 1
-            && let Some(d2min) = self.nearest_d2_one_word(p)
-        {
-            let listed = self.list_one_word(p, d2min, kernel);
-            kernel.truncate(listed.entries);
-            return listed.total;
+        let listed = if self.t.words == 1 {
+            self.nearest_d2_near::<true>(p)
+                .map(|d2min| self.list_near::<true>(p, d2min, kernel))
+        } else {
+            self.nearest_d2_near::<false>(p)
+                .map(|d2min| self.list_near::<false>(p, d2min, kernel))
+        };
+        match listed {
+            Some(listed) => {
+                kernel.truncate(listed.entries);
+                listed.total
+            }
+            None => self.list_wide(p, kernel),
         }
-        self.list_wide(p, kernel)
     }
 
-    /// [`Candidates::kernel`] for any grid.
+    /// [`Candidates::kernel`] for any `d_min`, row by row in increasing
+    /// `y`, each distance and weight computed.
     fn list_wide(&self, p: usize, kernel: &mut Vec<(usize, f64)>) -> f64 {
         kernel.clear();
         let Some(d2min) = self.nearest_d2(p) else {
@@ -612,7 +700,7 @@ impl Candidates {
             let span = row_span(limit, dy);
             let x0 = (sx - span).max(0) as usize;
             let x1 = ((sx + span) as usize).min(self.t.w - 1);
-            let row = (y as usize + GUARD) * self.t.words;
+            let row = (y as usize + GUARD) * self.t.stride + 1;
             let (w0, w1) = (x0 / 64, x1 / 64);
             let mut wi = w0;
             while wi <= w1 {
@@ -639,37 +727,52 @@ impl Candidates {
         total
     }
 
-    /// For one-word rows: `d_min²` of `p`, searching rows outward until the
-    /// row offset alone is past the best distance. `None` when `d_min` is
-    /// beyond the tables or there is no candidate.
+    /// The distance from column `x` to the nearest candidate of the rows
+    /// `a` and `b` of `bits` (the same row twice for one), exact up to 63;
+    /// 64 when there is none nearer.
     #[inline(always)]
-    fn nearest_d2_one_word(&self, p: usize) -> Option<usize> {
+    fn distance_in_rows<const ONE: bool>(&self, a: usize, b: usize, x: usize) -> usize {
+        if ONE {
+            // The nearest bit of their OR is the nearer of their nearest bits.
+            let s = self.t.stride;
+            row_distance(self.bits[a * s + 1] | self.bits[b * s + 1], x)
+        } else {
+            let x = x as isize;
+            let right = self.cols::<ONE>(a, x) | self.cols::<ONE>(b, x);
+            let left = self.cols::<ONE>(a, x - 63) | self.cols::<ONE>(b, x - 63);
+            right.trailing_zeros().min(left.leading_zeros()) as usize
+        }
+    }
+
+    /// `d_min²` of `p`, searching rows outward until the row offset alone
+    /// is past the best distance. `None` when `d_min` is beyond the tables
+    /// or there is no candidate.
+    #[inline(always)]
+    fn nearest_d2_near<const ONE: bool>(&self, p: usize) -> Option<usize> {
         let (sx, sy) = self.xy(p);
         let g = sy + GUARD; // the sender's row in `bits`
-        // The squared distance along a row to its nearest candidate; an
+        // The squared distance to the nearest candidate of two rows; an
         // empty row gives 64², farther than anything in the tables, without
         // a branch.
-        let in_row = |row: u64| row_distance(row, sx).pow(2);
-        let mut best = in_row(self.bits[g]);
+        let in_rows = |a: usize, b: usize| self.distance_in_rows::<ONE>(a, b, sx).pow(2);
+        let mut best = in_rows(g, g);
         let mut dy = 1;
         while dy * dy < best {
             if dy == GUARD {
                 return None; // beyond the tables, or nothing at all
             }
-            // The rows above and below at once: the nearest bit of their OR
-            // is the nearer of their nearest bits.
-            best = best.min(in_row(self.bits[g - dy] | self.bits[g + dy]) + dy * dy);
+            // The rows above and below at once.
+            best = best.min(in_rows(g - dy, g + dy) + dy * dy);
             dy += 1;
         }
         (best < TABLE_D2).then_some(best)
     }
 
     /// The kernel of `p` with `d_min² = d2min` packed from its annulus,
-    /// whose rows are read by a rotate when `ROTATE` (made so: `w + a ≤ 64`
-    /// for every piece, so the bits rotated in are columns at or past `w`,
-    /// which hold nothing), else by a shift either way.
+    /// each row read as one word ([`Candidates::cols`]) from the first
+    /// column of its span.
     #[inline(always)]
-    fn packed<'a, const W: usize, const N: usize, const ROTATE: bool>(
+    fn packed<'a, const W: usize, const N: usize, const ONE: bool>(
         &'a self,
         p: usize,
         d2min: usize,
@@ -677,37 +780,14 @@ impl Candidates {
     ) -> PackedKernel<'a, W, N> {
         let (sx, sy) = self.xy(p);
         let g = sy + GUARD;
-        // The span of a piece starts at column `sx + dx`: bit 0 after a
-        // rotate right by that much, or after a shift right (left when it
-        // starts left of the grid).
-        let pair = |pc: &Piece, above: u64, below: u64| {
-            let start = sx as i32 + pc.dx as i32;
-            let squeeze = |row: u64| {
-                let cols = if ROTATE {
-                    row.rotate_right(start as u32)
-                } else {
-                    (row >> start.max(0)) << (-start).max(0)
-                } & u64::MAX >> pc.cut;
-                let left = cols & !(u64::MAX << pc.left);
-                left | (cols ^ left) >> pc.gap
-            };
-            squeeze(above) << pc.pos[0] | squeeze(below) << pc.pos[1]
-        };
-        // The rows within 31 of the sender's, so that no read is checked.
-        let band: &[u64; 63] = self.bits[g - 31..=g + 31]
-            .try_into()
-            .expect("31 rows either side are within the guard rows");
-        let rows = |pc: &Piece| {
-            let dy = (pc.dy & 31) as usize;
-            pair(pc, band[31 - dy], band[31 + dy])
-        };
-        // The sender's own row: a piece with an empty row below it.
         let mut bits = [0; W];
-        bits[0] = pair(&ann.centre, band[31], 0);
         let mut from = 0;
         for (word, &end) in bits.iter_mut().zip(&ann.ends) {
             for pc in &ann.pieces[from..end] {
-                *word |= rows(pc);
+                let y = g.wrapping_add_signed(pc.dy as isize);
+                let cols = self.cols::<ONE>(y, sx as isize + pc.dx as isize) & u64::MAX >> pc.cut;
+                let left = cols & !(u64::MAX << pc.left);
+                *word |= (left | (cols ^ left) >> pc.gap) << pc.pos;
             }
             from = end;
         }
@@ -731,10 +811,15 @@ impl Candidates {
         kernel
     }
 
-    /// The kernel of `p` with `d_min² = d2min < TABLE_D2` for one-word
-    /// rows: reads the rows in reach through masks that are exact, so every
-    /// bit left is a candidate in reach; weights are table look-ups.
-    fn list_one_word(&self, p: usize, d2min: usize, kernel: &mut Vec<(usize, f64)>) -> Listed {
+    /// The kernel of `p` with `d_min² = d2min < TABLE_D2`: reads the rows
+    /// in reach, in the grid's [`Order`], through masks that are exact, so
+    /// every bit left is a candidate in reach; weights are table look-ups.
+    fn list_near<const ONE: bool>(
+        &self,
+        p: usize,
+        d2min: usize,
+        kernel: &mut Vec<(usize, f64)>,
+    ) -> Listed {
         // Written by index into a list long enough for any reach.
         if kernel.len() < self.t.list_max {
             kernel.resize(self.t.list_max, (0, 0.0));
@@ -744,22 +829,23 @@ impl Candidates {
         let g = sy + GUARD;
         let weights = &self.t.weights[self.t.weight_row[d2min]..];
         let spans = &self.t.spans[self.t.span_row[d2min]..self.t.span_row[d2min + 1]];
-        let reach = spans.len() - 1; // < GUARD: d_min < 32
+        let reach = (spans.len() - 1) as isize; // < GUARD: d_min < 32
         let mut total = 0.0;
-        for dy in 0..=reach {
-            // Rows `sy − dy` and `sy + dy` share the mask.
-            let span = spans[dy] as usize;
-            let x0 = sx.saturating_sub(span);
-            let mask = u64::MAX >> (63 - ((sx + span).min(self.t.w - 1) - x0));
-            let dy2 = (dy * dy).wrapping_sub(d2min); // the sums below do not wrap
-            let rows = if dy == 0 { [g, g] } else { [g - dy, g + dy] };
-            for (side, y) in rows.into_iter().enumerate() {
-                if dy == 0 && side == 1 {
-                    break;
-                }
-                let mut word = (self.bits[y] >> x0) & mask;
-                // Rows off the grid are guard rows and hold nothing.
-                let base = y.wrapping_sub(GUARD).wrapping_mul(self.t.w);
+        for k in 0..2 * reach + 1 {
+            let dy = match self.t.order {
+                // 0, −1, 1, −2, 2, …
+                Order::CentreOut => (k + 1) / 2 * if k % 2 == 1 { -1 } else { 1 },
+                Order::Rows => k - reach,
+            };
+            let span = spans[dy.unsigned_abs()] as usize;
+            let dy2 = (dy * dy).wrapping_sub(d2min as isize) as usize; // the sums below do not wrap
+            let y = g.wrapping_add_signed(dy);
+            // Rows off the grid are guard rows and hold nothing.
+            let base = y.wrapping_sub(GUARD).wrapping_mul(self.t.w);
+            // The span's columns on the grid, 64 at a time.
+            let (mut x0, x1) = (sx.saturating_sub(span), (sx + span).min(self.t.w - 1));
+            while x0 <= x1 {
+                let mut word = self.cols::<ONE>(y, x0 as isize) & u64::MAX >> (63 - (x1 - x0).min(63));
                 while word != 0 {
                     let x = x0 + word.trailing_zeros() as usize;
                     word &= word - 1;
@@ -768,6 +854,7 @@ impl Candidates {
                     n += 1;
                     total += wgt;
                 }
+                x0 += 64;
             }
         }
         Listed { total, entries: n }
@@ -776,29 +863,29 @@ impl Candidates {
 
 impl<const W: usize, const N: usize> Annulus<W, N> {
     /// The annulus of `d2min` (with its kernel's row half-widths `spans`,
-    /// as in [`Candidates`]) on a grid `w` wide, read by rotates or by
-    /// shifts; `None` when it takes more than `W` words, or a rotate is
-    /// asked for and `w + a` passes 64.
-    fn new(d2min: usize, w: usize, spans: &[i64], rotate: bool) -> Option<Annulus<W, N>> {
+    /// as in [`Candidates`]) on a grid `w` wide, its rows in `order`;
+    /// `None` when it takes more than `W` words.
+    fn new(d2min: usize, w: usize, spans: &[i64], order: Order) -> Option<Annulus<W, N>> {
         assert_eq!(N, 64 * W, "an annulus has 64 bits a word");
         let mut ann = Annulus {
-            centre: Piece::default(),
             pieces: Vec::new(),
             ends: [0; W],
             cells: [0; N],
         };
+        let reach = spans.len() as i64 - 1;
+        let rows: Vec<i64> = match order {
+            Order::CentreOut => std::iter::once(0)
+                .chain((1..=reach).flat_map(|dy| [-dy, dy]))
+                .collect(),
+            Order::Rows => (-reach..=reach).collect(),
+        };
         let mut pos = 0;
-        for (dy, &span) in spans.iter().enumerate() {
+        for dy in rows {
+            let a = spans[dy.unsigned_abs() as usize];
             // A span is one word, and its rows lie within the guard rows.
-            let fits = if rotate {
-                w + span as usize <= 64
-            } else {
-                2 * span < 64
-            };
-            if !fits || dy >= 32 {
+            if 2 * a >= 64 || dy.abs() >= 32 {
                 return None;
             }
-            let (dy, a) = (dy as i64, span);
             // The row's cells at `d² ≥ d2min`, left to right.
             let cells: Vec<i64> = (-a..=a)
                 .filter(|dx| (dx * dx + dy * dy) as usize >= d2min)
@@ -817,39 +904,29 @@ impl<const W: usize, const N: usize> Annulus<W, N> {
                 [l, r] => (l.len(), (r[0] - l[l.len() - 1] - 1) as usize),
                 _ => unreachable!("a row of an annulus has one run or two"),
             };
-            let (len, rows) = (cells.len(), if dy == 0 { 1 } else { 2 });
-            if pos % 64 + rows * len > 64 {
+            let len = cells.len();
+            if pos % 64 + len > 64 {
                 pos = pos.next_multiple_of(64); // rows never straddle
             }
-            if pos + rows * len > N {
+            if pos + len > N {
                 return None;
             }
-            let mut piece = Piece {
-                dy: dy as u8,
+            ann.pieces.push(Piece {
+                dy: dy as i8,
                 dx: -a as i8,
                 cut: (64 - (2 * a + 1)) as u8,
                 left: left as u8,
                 gap: gap as u8,
-                pos: [0; 2],
-            };
-            let word = pos / 64;
-            for (side, dy) in [-dy, dy].into_iter().take(rows).enumerate() {
-                piece.pos[side] = (pos % 64) as u8;
-                for &dx in &cells {
-                    let offset = i16::try_from(dy * w as i64 + dx).ok()?;
-                    let above = (dx * dx + dy * dy) as u32 - d2min as u32;
-                    ann.cells[pos] = offset as u16 as u32 | above << 16;
-                    pos += 1;
-                }
+                pos: (pos % 64) as u8,
+            });
+            for end in &mut ann.ends[pos / 64..] {
+                *end = ann.pieces.len();
             }
-            if dy == 0 {
-                // The centre's second row is empty (see `packed`).
-                ann.centre = piece;
-            } else {
-                ann.pieces.push(piece);
-                for end in &mut ann.ends[word..] {
-                    *end = ann.pieces.len();
-                }
+            for &dx in &cells {
+                let offset = i16::try_from(dy * w as i64 + dx).ok()?;
+                let above = (dx * dx + dy * dy) as u32 - d2min as u32;
+                ann.cells[pos] = offset as u16 as u32 | above << 16;
+                pos += 1;
             }
         }
         Some(ann)
@@ -919,7 +996,7 @@ impl Window {
 }
 
 /// What the window decides for the pattern `bits`, as a [`Memo`].
-fn decide(win: &Window, bits: u64) -> Memo {
+fn decide(win: &Window, bits: u64, order: Order) -> Memo {
     const SIDE: usize = 2 * WINDOW_R + 1;
     // The first ring that holds a candidate, without a branch per ring.
     let hits = win
@@ -938,10 +1015,22 @@ fn decide(win: &Window, bits: u64) -> Memo {
         };
     }
     let kernel = bits & win.rings[k].1;
-    let row_total = &win.row_total[k << 10..(k + 1) << 10];
     let mut total = 0.0;
-    for row in 0..SIDE {
-        total += row_total[(row << 7) | ((kernel >> (SIDE * row)) & ((1 << SIDE) - 1)) as usize];
+    match order {
+        Order::CentreOut => {
+            let row_total = &win.row_total[k << 10..(k + 1) << 10];
+            for row in 0..SIDE {
+                let pattern = (kernel >> (SIDE * row)) & ((1 << SIDE) - 1);
+                total += row_total[(row << 7) | pattern as usize];
+            }
+        }
+        Order::Rows => {
+            let mut cells = kernel;
+            while cells != 0 {
+                total += win.weight[k][cells.trailing_zeros() as usize];
+                cells &= cells - 1;
+            }
+        }
     }
     Memo {
         key: bits | (kernel.count_ones() as u64) << 49 | (k as u64) << 56,

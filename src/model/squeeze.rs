@@ -93,17 +93,22 @@ pub struct Squeeze {
     delta: Vec<f64>,
     full: Vec<bool>,
     air: Vec<bool>,
-    /// For rows of at most 64 cells: full, void, open and air cells as one
-    /// word per padded row.
+    /// Words per padded row, `⌈w/64⌉`: cell `(x, y)` is bit `x % 64` of
+    /// word `y·words + x/64` of the row words below.
+    words: usize,
+    /// Full, void, open and air cells as `words` words per padded row.
     full_rows: Vec<u64>,
     void_rows: Vec<u64>,
     open_rows: Vec<u64>,
     air_rows: Vec<u64>,
+    /// One row's seeds and its grown air, for the flood.
+    row_seed: Vec<u64>,
+    row_grown: Vec<u64>,
     void: Vec<bool>,
     /// Vent cells (padded; `docs/model.md §1`, Vents): seeds of the air
     /// as the sink ring is, full or not. Empty without vents.
     vent: Vec<bool>,
-    /// The vent cells as one word per row (rows of at most 64 cells).
+    /// The vent cells as row words.
     vent_rows: Vec<u64>,
     /// True for the cells of the grid, false for the sink ring.
     interior: Vec<bool>,
@@ -160,17 +165,14 @@ impl Squeeze {
             self.vent_rows.clear();
             return;
         }
-        let (w, nx) = (self.w, self.grid.nx);
+        let (w, nx, words) = (self.w, self.grid.nx, self.words);
         self.vent = vec![false; w * self.h];
-        self.vent_rows = vec![0; self.h];
+        self.vent_rows = vec![0; words * self.h];
         for (i, &v) in vent.iter().enumerate() {
             if v {
-                let (ix, iy) = (i % nx, i / nx);
-                let p = (iy + 1) * w + ix + 1;
-                self.vent[p] = true;
-                if w <= 64 {
-                    self.vent_rows[iy + 1] |= 1u64 << (ix + 1);
-                }
+                let (x, y) = (i % nx + 1, i / nx + 1);
+                self.vent[y * w + x] = true;
+                self.vent_rows[y * words + x / 64] |= 1u64 << (x % 64);
             }
         }
     }
@@ -184,7 +186,7 @@ impl Squeeze {
     /// [`Squeeze::with_tables`] with the given routing step.
     pub fn with_routing(grid: Grid, tables: Arc<Tables>, routing: Routing) -> Squeeze {
         let (w, h) = (grid.nx + 2, grid.ny + 2);
-        let n = w * h;
+        let (n, words) = (w * h, w.div_ceil(64));
         Squeeze {
             grid,
             w,
@@ -193,10 +195,13 @@ impl Squeeze {
             delta: vec![0.0; n],
             full: vec![false; n],
             air: vec![false; n],
-            full_rows: vec![0; h],
-            void_rows: vec![0; h],
-            open_rows: vec![0; h],
-            air_rows: vec![0; h],
+            words,
+            full_rows: vec![0; words * h],
+            void_rows: vec![0; words * h],
+            open_rows: vec![0; words * h],
+            air_rows: vec![0; words * h],
+            row_seed: vec![0; words],
+            row_grown: vec![0; words],
             void: vec![false; n],
             vent: Vec::new(),
             vent_rows: Vec::new(),
@@ -534,14 +539,12 @@ impl Squeeze {
     }
 
     /// Keeps the row words of the full and void cells in step with `p`
-    /// turning full (rows of at most 64 cells only).
+    /// turning full.
     fn mark_row_bits(&mut self, p: usize) {
-        if self.w <= 64 {
-            let (x, y) = self.cand.xy(p);
-            let bit = 1u64 << x;
-            self.full_rows[y] |= bit;
-            self.void_rows[y] &= !bit;
-        }
+        let (x, y) = self.cand.xy(p);
+        let (i, bit) = (y * self.words + x / 64, 1u64 << (x % 64));
+        self.full_rows[i] |= bit;
+        self.void_rows[i] &= !bit;
     }
 
     /// True when making `p` full keeps its non-full 4-neighbours connected
@@ -566,50 +569,44 @@ impl Squeeze {
         SIMPLE[open as usize]
     }
 
-    /// Floods the air from the sink ring and records newly sealed voids.
+    /// Floods the air from the sink ring and records newly sealed voids
+    /// (§3 step 2).
     fn flood_voids(&mut self) {
         self.stats.floods += 1;
-        if self.w <= 64 {
-            self.flood_voids_in_rows();
-            return;
-        }
-        self.flood_air();
-        for p in 0..self.v.len() {
-            let void = self.is_interior(p) && !self.full[p] && !self.air[p];
-            if void && !self.void[p] {
-                self.sealed_cells += 1;
-                self.cand.set(p, false);
-            }
-            self.void[p] = void;
-        }
+        self.flood_voids_in_rows();
     }
 
-    /// [`Squeeze::flood_voids`] for rows of at most 64 cells: the air as one
-    /// word per row, grown a whole row at a time (every run of open cells
-    /// that touches air in the rows above or below); a row that grew puts
-    /// its neighbours back on the list, until nothing changes.
+    /// [`Squeeze::flood_voids`] on the row words: the air grown a whole row
+    /// at a time (every run of open cells that touches air in the rows
+    /// above or below, [`fill_row`]); a row that grew puts its neighbours
+    /// back on the list, until nothing changes.
     fn flood_voids_in_rows(&mut self) {
-        let (w, h) = (self.w, self.h);
-        let all = u64::MAX >> (64 - w);
-        let inner = all & !1 & !(1 << (w - 1)); // columns 1..w−1: not the ring
+        let (w, h, words) = (self.w, self.h, self.words);
+        // The grid's columns in word `k`, and those of the sink ring.
+        let all = |k: usize| u64::MAX >> (64 - (w - 64 * k).min(64));
+        let ring = |k: usize| (k == 0) as u64 | (((w - 1) / 64 == k) as u64) << ((w - 1) % 64);
         let (air, open) = (&mut self.air_rows, &mut self.open_rows);
         for y in 0..h {
-            open[y] = all & !self.full_rows[y];
-            air[y] = if y == 0 || y == h - 1 {
-                all
-            } else {
-                open[y] & !inner
-            };
+            for k in 0..words {
+                let i = y * words + k;
+                open[i] = all(k) & !self.full_rows[i];
+                air[i] = if y == 0 || y == h - 1 {
+                    all(k)
+                } else {
+                    open[i] & ring(k)
+                };
+            }
         }
         // Vents are outside air, full or not: air passes them as it passes
         // the ring, so they are open and air from the start.
-        for (y, &v) in self.vent_rows.iter().enumerate() {
-            open[y] |= v;
-            air[y] |= v;
+        for (i, &v) in self.vent_rows.iter().enumerate() {
+            open[i] |= v;
+            air[i] |= v;
         }
         // The rows still to grow; `air` (the cell flags of the other flood)
         // serves as their "listed" flags here.
         let (rows, listed) = (&mut self.stack, &mut self.air);
+        let (seed, grown) = (&mut self.row_seed, &mut self.row_grown);
         rows.clear();
         for y in 1..h - 1 {
             rows.push(y);
@@ -617,9 +614,14 @@ impl Squeeze {
         }
         while let Some(y) = rows.pop() {
             listed[y] = false;
-            let grown = fill_runs(air[y] | (air[y - 1] | air[y + 1]) & open[y], open[y]);
-            if grown != air[y] {
-                air[y] = grown;
+            let row = y * words..(y + 1) * words;
+            for k in 0..words {
+                let i = y * words + k;
+                seed[k] = air[i] | (air[i - words] | air[i + words]) & open[i];
+            }
+            fill_row(seed, &open[row.clone()], grown);
+            if grown[..] != air[row.clone()] {
+                air[row].copy_from_slice(grown);
                 for next in [y - 1, y + 1] {
                     if next >= 1 && next < h - 1 && !listed[next] {
                         listed[next] = true;
@@ -629,26 +631,30 @@ impl Squeeze {
             }
         }
         for y in 1..h - 1 {
-            let void = open[y] & inner & !air[y];
-            let old = self.void_rows[y];
-            if void == old {
-                continue;
+            for k in 0..words {
+                let i = y * words + k;
+                let void = open[i] & all(k) & !ring(k) & !air[i];
+                let old = self.void_rows[i];
+                if void == old {
+                    continue;
+                }
+                let first = y * w + 64 * k; // the cell of bit 0
+                // Voids end only when the whole state is rebuilt (the gap rose).
+                let mut gone = old & !void;
+                while gone != 0 {
+                    self.void[first + gone.trailing_zeros() as usize] = false;
+                    gone &= gone - 1;
+                }
+                let mut sealed = void & !old;
+                while sealed != 0 {
+                    let p = first + sealed.trailing_zeros() as usize;
+                    sealed &= sealed - 1;
+                    self.void[p] = true;
+                    self.sealed_cells += 1;
+                    self.cand.set(p, false);
+                }
+                self.void_rows[i] = void;
             }
-            // Voids end only when the whole state is rebuilt (the gap rose).
-            let mut gone = old & !void;
-            while gone != 0 {
-                self.void[y * w + gone.trailing_zeros() as usize] = false;
-                gone &= gone - 1;
-            }
-            let mut sealed = void & !old;
-            while sealed != 0 {
-                let p = y * w + sealed.trailing_zeros() as usize;
-                sealed &= sealed - 1;
-                self.void[p] = true;
-                self.sealed_cells += 1;
-                self.cand.set(p, false);
-            }
-            self.void_rows[y] = void;
         }
     }
 
@@ -690,7 +696,8 @@ impl Squeeze {
     }
 
     /// Marks the non-full cells 4-connected to the sink ring through
-    /// non-full cells.
+    /// non-full cells, cell by cell: the reference for the flood by rows.
+    #[cfg(test)]
     fn flood_air(&mut self) {
         // The ring is air; the flood starts from the interior cells next to
         // it, so every cell on the stack is interior and has 4 neighbours.
@@ -884,6 +891,24 @@ static SIMPLE: [bool; 256] = {
     table
 };
 
+/// [`fill_runs`] on a row of words (bit `i` of word `k` for column
+/// `64k + i`) into `out`: word by word, a run that reaches a word's end
+/// carried into the next word up, then into the next word down.
+fn fill_row(seed: &[u64], open: &[u64], out: &mut [u64]) {
+    let mut carry = 0;
+    for k in 0..open.len() {
+        out[k] = fill_runs(seed[k] | carry, open[k]);
+        carry = out[k] >> 63;
+    }
+    let mut carry = 0;
+    for k in (0..open.len()).rev() {
+        if carry != 0 {
+            out[k] = fill_runs(out[k] | carry << 63, open[k]);
+        }
+        carry = out[k] & 1;
+    }
+}
+
 /// The bits of `open` in every run of consecutive `open` bits that holds a
 /// bit of `seed` (Kogge-Stone fills up and down: six doubling steps each).
 fn fill_runs(seed: u64, open: u64) -> u64 {
@@ -952,19 +977,20 @@ mod tests {
     }
 
     /// The air flooded by rows and by the cell-by-cell flood agree on
-    /// random full cells (rings, blobs, scattered cells).
+    /// random full cells (rings, blobs, scattered cells), on rows of one
+    /// word and of several (padded widths 42, 64, 65, 128 and 142).
     #[test]
     fn both_air_floods_find_the_same_voids() {
-        let grid = Grid {
-            nx: 40,
-            ny: 23,
-            cell: 0.5,
-        };
         let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         let mut with_voids = 0;
-        for case in 0..300 {
+        for case in 0..500 {
+            let grid = Grid {
+                nx: [40, 62, 63, 126, 140][case % 5],
+                ny: 23,
+                cell: 0.5,
+            };
             let mut by_rows = Squeeze::new(grid);
-            let density = 2 + case % 5; // about 1/8 to 5/8 of the cells full
+            let density = 2 + case / 5 % 5; // about 1/8 to 5/8 of the cells full
             for p in 0..by_rows.v.len() {
                 if by_rows.interior[p] && (next() % 8) < density as u64 {
                     by_rows.full[p] = true;
@@ -982,7 +1008,63 @@ mod tests {
             assert_eq!(by_rows.sealed_cells, voids, "case {case}");
             with_voids += (voids > 0) as usize;
         }
-        assert!(with_voids > 50, "only {with_voids} cases trap air");
+        assert!(with_voids > 80, "only {with_voids} cases trap air");
+    }
+
+    /// On rows of several words, the squeeze through every route of
+    /// `kernel_of` gives the same bits as through the listing that such
+    /// rows took before (`Candidates::list_wide`, each distance and weight
+    /// computed): every checkpoint's material and voids, the loss, and the
+    /// work but for its routes. Discs and lines of random material, spread
+    /// far enough for every route and for trapped air.
+    #[test]
+    fn wide_rows_give_the_bits_of_the_listing() {
+        let mut random = xorshift(0x6a09_e667_f3bc_c909);
+        let mut next = move |n: u64| random() % n;
+        for (case, nx) in [63, 70, 131, 150].into_iter().enumerate() {
+            let grid = Grid {
+                nx,
+                ny: 37,
+                cell: 0.5,
+            };
+            let mut v0 = vec![0.0; grid.nx * grid.ny];
+            for _ in 0..2 + case {
+                let (cx, cy) = (next(nx as u64) as i64, next(37) as i64);
+                let (r, line) = (2 + next(5) as i64, next(2) == 0);
+                for (c, v) in v0.iter_mut().enumerate() {
+                    let (x, y) = ((c % grid.nx) as i64, (c / grid.nx) as i64);
+                    let on = if line {
+                        (y - cy).abs() <= 1 && (x - cx).abs() <= 4 * r
+                    } else {
+                        (x - cx).pow(2) + (y - cy).pow(2) <= r * r
+                    };
+                    if on {
+                        *v += 0.1 + 0.01 * next(10) as f64;
+                    }
+                }
+            }
+            let runs = [false, true].map(|reference| {
+                let mut squeeze = Squeeze::new(grid);
+                squeeze.cand.reference = reference;
+                squeeze.run(&v0, &[0.06, 0.03], 32).expect("settles");
+                squeeze
+            });
+            let [fast, listed] = &runs;
+            assert!(fast.stats.senders > 2000, "case {case}: {:?}", fast.stats);
+            assert_eq!(fast.stats.senders, listed.stats.senders, "case {case}");
+            assert_eq!(fast.stats.rounds, listed.stats.rounds, "case {case}");
+            assert_eq!(fast.sealed_cells, listed.sealed_cells, "case {case}");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            for (a, b) in fast.checkpoints.iter().zip(&listed.checkpoints) {
+                assert!(bits(&a.v) == bits(&b.v), "case {case}, gap {}", a.gap_mm);
+                assert_eq!(a.voids, b.voids, "case {case}");
+                assert_eq!(
+                    a.lost_in_squeeze_mm3.to_bits(),
+                    b.lost_in_squeeze_mm3.to_bits(),
+                    "case {case}"
+                );
+            }
+        }
     }
 
     /// Every kernel of squeezes that spread discs of material far (senders
