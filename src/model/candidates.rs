@@ -73,10 +73,12 @@ pub struct Candidates {
     bits: Vec<u64>,
     /// What the window decided for recent window patterns (see [`Memo`]).
     memo: Vec<Memo>,
-    /// Cells whose window held no candidate when they last sent. `d_min`
-    /// of a full cell never falls while the gap does (see
-    /// [`Candidates::kernel_of`]), so their window would hold none again.
-    deep: Vec<bool>,
+    /// For cells whose window held no candidate when they last sent, the
+    /// `d_min²` then found ([`FAR`] past the tables); 0 for the others.
+    /// `d_min` of a full cell never falls while the gap does (see
+    /// [`Candidates::kernel_of`]), so their window would hold none again,
+    /// and their kernel is tried first at that `d_min²`.
+    deep: Vec<u16>,
     /// Tests: check every kernel against [`Candidates::kernel`]'s listing,
     /// and count the senders whose window was skipped.
     #[cfg(test)]
@@ -136,6 +138,8 @@ struct Annulus<const W: usize, const N: usize> {
     ends: [usize; W],
     /// Every packed bit's cell, as [`PackedKernel::entry`] reads it.
     cells: [u32; N],
+    /// The bits of the cells at exactly `d_min`.
+    ring: [u64; W],
 }
 
 /// The cells of the row `dy` of an [`Annulus`]: the span `−a ≤ dx ≤ a`,
@@ -145,10 +149,9 @@ struct Annulus<const W: usize, const N: usize> {
 /// and `[b, a]` land side by side.
 #[derive(Debug, Clone, Copy, Default)]
 struct Piece {
-    /// The row offset `dy` (`|dy|` below 32).
-    dy: i8,
-    /// `−a`, the `dx` of the span's first cell.
-    dx: i8,
+    /// The span's first cell (`dy`, `−a`; `|dy|` below 32) as a bit of
+    /// the candidate bits, from the sender's: `dy·64·stride − a`.
+    at: i32,
     /// `64 −` the span's length: its mask is `u64::MAX >> cut`.
     cut: u8,
     /// The cells of the left run (the whole span when the row is one run).
@@ -275,7 +278,24 @@ enum Windowed {
     Nearest(usize),
     /// Nothing within the window nearer than its edge.
     Beyond,
+    /// The window was not read: `d_min²` is at least this (the sender's
+    /// last, [`Candidates::deep`]).
+    Floor(usize),
 }
+
+/// What the annulus of a floor of `d_min²` says (see
+/// [`Candidates::from_floor`]).
+enum FromFloor {
+    /// Its bits (on up to four words): the kernel at the floor.
+    Annulus([u64; WIDE_WORDS]),
+    /// `d_min²`, past the floor but within its annulus.
+    Nearest(usize),
+    /// Nothing in the annulus: `d_min` lies past it.
+    Unknown,
+}
+
+/// [`Candidates::deep`] of a sender whose `d_min` lies past the tables.
+const FAR: u16 = u16::MAX;
 
 impl Tables {
     /// The tables of a padded grid `w × h`.
@@ -338,10 +358,10 @@ impl Tables {
             .unwrap_or(0);
         let span_of = |d2min: usize| &spans[span_row[d2min]..span_row[d2min + 1]];
         let annuli: Vec<_> = (0..TABLE_D2)
-            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), order))
+            .map_while(|d2min| Annulus::new(d2min, (w, words + 2), span_of(d2min), order))
             .collect();
         let wide = (annuli.len()..TABLE_D2)
-            .map_while(|d2min| Annulus::new(d2min, w, span_of(d2min), order))
+            .map_while(|d2min| Annulus::new(d2min, (w, words + 2), span_of(d2min), order))
             .collect();
         Tables {
             w,
@@ -381,7 +401,7 @@ impl Candidates {
                 };
                 1 << MEMO_BITS
             ],
-            deep: vec![false; tables.w * tables.h],
+            deep: vec![0; tables.w * tables.h],
             #[cfg(test)]
             check: None,
             #[cfg(test)]
@@ -402,12 +422,14 @@ impl Candidates {
     /// cell would be a candidate nearer than `d_min`. Full cells stay full
     /// and receivers never come back, so no candidate appears in the disc.)
     /// The window is only the cheaper route: the row search finds `d_min`
-    /// exactly whatever it holds.
+    /// exactly whatever it holds. For the same reason the `d_min²` found
+    /// last time is a floor: an annulus read there that holds a cell at
+    /// exactly that distance is the kernel, with no search.
     #[inline(always)]
     pub fn kernel_of<'a>(&'a mut self, p: usize, list: &mut Vec<(usize, f64)>) -> Kernel<'a> {
         #[cfg(test)]
         if let Some(skipped) = self.check {
-            self.check = Some(skipped + self.deep[p] as usize);
+            self.check = Some(skipped + (self.deep[p] != 0) as usize);
             return tests::checked(self, p, list);
         }
         self.kernel_by_route(p, list)
@@ -437,10 +459,11 @@ impl Candidates {
         p: usize,
         list: &mut Vec<(usize, f64)>,
     ) -> Kernel<'a> {
-        let windowed = if self.deep[p] {
-            Windowed::Beyond
-        } else {
-            self.window_kernel::<ONE>(p)
+        let known = self.deep[p];
+        let windowed = match known {
+            0 => self.window_kernel::<ONE>(p),
+            FAR => Windowed::Beyond,
+            _ => Windowed::Floor(known as usize),
         };
         let d2min = match windowed {
             Windowed::Kernel {
@@ -458,17 +481,45 @@ impl Candidates {
                 });
             }
             Windowed::Nearest(d2min) => Some(d2min),
-            Windowed::Beyond => {
-                self.deep[p] = true;
-                self.nearest_d2_near::<ONE>(p)
+            Windowed::Floor(floor) => {
+                // The kernel at the floor when its ring holds a candidate.
+                let found = match self.t.annuli.get(floor) {
+                    Some(ann) => self.from_floor(p, floor, ann),
+                    None => match self.t.wide.get(floor - self.t.annuli.len()) {
+                        Some(ann) => self.from_floor(p, floor, ann),
+                        None => FromFloor::Unknown,
+                    },
+                };
+                match found {
+                    FromFloor::Annulus(bits) => {
+                        let bits = |k: usize| bits[k];
+                        return match self.t.annuli.get(floor) {
+                            Some(ann) => {
+                                let two = std::array::from_fn(bits);
+                                Kernel::Packed(self.packed_kernel(floor, ann, two))
+                            }
+                            None => {
+                                let ann = &self.t.wide[floor - self.t.annuli.len()];
+                                let four = std::array::from_fn(bits);
+                                Kernel::Wide(self.packed_kernel(floor, ann, four))
+                            }
+                        };
+                    }
+                    FromFloor::Nearest(d2min) => {
+                        self.deep[p] = d2min as u16;
+                        Some(d2min)
+                    }
+                    FromFloor::Unknown => self.search_deep::<ONE>(p),
+                }
             }
+            Windowed::Beyond => self.search_deep::<ONE>(p),
         };
         if let Some(d2min) = d2min {
             if let Some(ann) = self.t.annuli.get(d2min) {
-                return Kernel::Packed(self.packed::<_, _, ONE>(p, d2min, ann));
+                return Kernel::Packed(self.packed(p, d2min, ann));
             }
             return match self.t.wide.get(d2min - self.t.annuli.len()) {
-                Some(ann) => Kernel::Wide(self.packed::<_, _, ONE>(p, d2min, ann)),
+                Some(ann) => Kernel::Wide(self.packed(p, d2min, ann)),
                 None => Kernel::Listed(self.list_near::<ONE>(p, d2min, list)),
             };
         }
@@ -563,7 +614,7 @@ impl Candidates {
     /// Drops what [`Candidates::kernel_of`] learnt of its senders' depths:
     /// needed when a full cell may turn non-full (the gap rose).
     pub fn forget_depths(&mut self) {
-        self.deep.iter_mut().for_each(|d| *d = false);
+        self.deep.iter_mut().for_each(|d| *d = 0);
     }
 
     /// The column and row of cell `p`.
@@ -769,28 +820,96 @@ impl Candidates {
     }
 
     /// The kernel of `p` with `d_min² = d2min` packed from its annulus,
-    /// each row read as one word ([`Candidates::cols`]) from the first
-    /// column of its span.
+    /// each row read as one word from the first column of its span
+    /// ([`Candidates::bits_from`], on rows of any width).
     #[inline(always)]
-    fn packed<'a, const W: usize, const N: usize, const ONE: bool>(
+    fn packed<'a, const W: usize, const N: usize>(
         &'a self,
         p: usize,
         d2min: usize,
         ann: &'a Annulus<W, N>,
     ) -> PackedKernel<'a, W, N> {
+        self.packed_kernel(d2min, ann, self.pack(p, ann))
+    }
+
+    /// `d_min²` of `p`, searched and kept as the floor for its next send.
+    #[inline(always)]
+    fn search_deep<const ONE: bool>(&mut self, p: usize) -> Option<usize> {
+        let d2min = self.nearest_d2_near::<ONE>(p);
+        self.deep[p] = d2min.map_or(FAR, |d2| d2 as u16);
+        d2min
+    }
+
+    /// The annulus of `floor`, a floor of `d_min²` of `p`, read: the
+    /// kernel when its ring holds a candidate, else the nearest distance
+    /// in it (nothing lies nearer than the floor, so it is `d_min²`).
+    #[inline(always)]
+    fn from_floor<const W: usize, const N: usize>(
+        &self,
+        p: usize,
+        floor: usize,
+        ann: &Annulus<W, N>,
+    ) -> FromFloor {
+        let bits = self.pack(p, ann);
+        if (0..W).any(|k| bits[k] & ann.ring[k] != 0) {
+            let mut four = [0; WIDE_WORDS];
+            four[..W].copy_from_slice(&bits);
+            return FromFloor::Annulus(four);
+        }
+        let mut nearest = None;
+        for (k, &word) in bits.iter().enumerate() {
+            let mut word = word;
+            while word != 0 {
+                let above = (ann.cells[k * 64 + word.trailing_zeros() as usize % 64] >> 16) as usize;
+                nearest = Some(nearest.map_or(above, |n: usize| n.min(above)));
+                word &= word - 1;
+            }
+        }
+        nearest.map_or(FromFloor::Unknown, |above| FromFloor::Nearest(floor + above))
+    }
+
+    /// The annulus bits of `p`: its candidates in the annulus' cells.
+    #[inline(always)]
+    fn pack<const W: usize, const N: usize>(
+        &self,
+        p: usize,
+        ann: &Annulus<W, N>,
+    ) -> [u64; W] {
         let (sx, sy) = self.xy(p);
         let g = sy + GUARD;
         let mut bits = [0; W];
         let mut from = 0;
+        // The sender's bit: rows off the grid are guard rows, columns off
+        // it the empty words either side, so every read holds nothing there.
+        let at = (g * self.t.stride + 1) * 64 + sx;
         for (word, &end) in bits.iter_mut().zip(&ann.ends) {
             for pc in &ann.pieces[from..end] {
-                let y = g.wrapping_add_signed(pc.dy as isize);
-                let cols = self.cols::<ONE>(y, sx as isize + pc.dx as isize) & u64::MAX >> pc.cut;
+                let cols = self.bits_from(at.wrapping_add_signed(pc.at as isize)) & u64::MAX >> pc.cut;
                 let left = cols & !(u64::MAX << pc.left);
                 *word |= (left | (cols ^ left) >> pc.gap) << pc.pos;
             }
             from = end;
         }
+        bits
+    }
+
+    /// The 64 bits of `bits` from bit `at` on (across two words).
+    #[inline(always)]
+    fn bits_from(&self, at: usize) -> u64 {
+        let k = at / 64;
+        let pair = (self.bits[k + 1] as u128) << 64 | self.bits[k] as u128;
+        (pair >> (at % 64)) as u64
+    }
+
+    /// The packed kernel of the annulus `bits` of `d2min`: its entries and
+    /// total.
+    #[inline(always)]
+    fn packed_kernel<'a, const W: usize, const N: usize>(
+        &'a self,
+        d2min: usize,
+        ann: &'a Annulus<W, N>,
+        bits: [u64; W],
+    ) -> PackedKernel<'a, W, N> {
         let mut kernel = PackedKernel {
             bits,
             entries: 0,
@@ -863,14 +982,21 @@ impl Candidates {
 
 impl<const W: usize, const N: usize> Annulus<W, N> {
     /// The annulus of `d2min` (with its kernel's row half-widths `spans`,
-    /// as in [`Candidates`]) on a grid `w` wide, its rows in `order`;
+    /// as in [`Candidates`]) on a grid `w` wide, `stride` words a row of
+    /// the candidate bits, its rows in `order`;
     /// `None` when it takes more than `W` words.
-    fn new(d2min: usize, w: usize, spans: &[i64], order: Order) -> Option<Annulus<W, N>> {
+    fn new(
+        d2min: usize,
+        (w, stride): (usize, usize),
+        spans: &[i64],
+        order: Order,
+    ) -> Option<Annulus<W, N>> {
         assert_eq!(N, 64 * W, "an annulus has 64 bits a word");
         let mut ann = Annulus {
             pieces: Vec::new(),
             ends: [0; W],
             cells: [0; N],
+            ring: [0; W],
         };
         let reach = spans.len() as i64 - 1;
         let rows: Vec<i64> = match order {
@@ -912,8 +1038,7 @@ impl<const W: usize, const N: usize> Annulus<W, N> {
                 return None;
             }
             ann.pieces.push(Piece {
-                dy: dy as i8,
-                dx: -a as i8,
+                at: i32::try_from(dy * 64 * stride as i64 - a).ok()?,
                 cut: (64 - (2 * a + 1)) as u8,
                 left: left as u8,
                 gap: gap as u8,
@@ -926,6 +1051,7 @@ impl<const W: usize, const N: usize> Annulus<W, N> {
                 let offset = i16::try_from(dy * w as i64 + dx).ok()?;
                 let above = (dx * dx + dy * dy) as u32 - d2min as u32;
                 ann.cells[pos] = offset as u16 as u32 | above << 16;
+                ann.ring[pos / 64] |= ((above == 0) as u64) << (pos % 64);
                 pos += 1;
             }
         }
