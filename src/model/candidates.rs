@@ -462,7 +462,9 @@ impl Candidates {
         let known = self.deep[p];
         let windowed = match known {
             0 => self.window_kernel::<ONE>(p),
-            FAR => Windowed::Beyond,
+            // On one-word rows the row search is a few bit counts, cheaper
+            // than an annulus read twice when the floor's ring is empty.
+            _ if ONE || known == FAR => Windowed::Beyond,
             _ => Windowed::Floor(known as usize),
         };
         let d2min = match windowed {
@@ -545,8 +547,15 @@ impl Candidates {
         let win = &self.t.window;
         let mut bits = 0u64;
         // Rows off the grid are guard rows and hold nothing.
+        let (stride, top) = (self.t.stride, (sy + GUARD - R) * self.t.stride + 1);
         for k in 0..SIDE {
-            let cols = self.cols::<ONE>(sy + GUARD - R + k, sx as isize - R as isize);
+            let cols = if ONE {
+                // `w + R ≤ 64`: the bits rotated in from either end are
+                // columns at or past `w`, which hold nothing.
+                self.bits[top + k * stride].rotate_right((sx as u32).wrapping_sub(R as u32))
+            } else {
+                self.bits_from((top + k * stride) * 64 + sx - R)
+            };
             bits |= (cols & ((1 << SIDE) - 1)) << (SIDE * k);
         }
         let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - MEMO_BITS)) as usize;
