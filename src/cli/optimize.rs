@@ -12,6 +12,7 @@ use std::path::{Path as FsPath, PathBuf};
 use std::time::{Duration, Instant};
 use timplan::geom::Point;
 use timplan::machine::Profile;
+use timplan::machine::bead::TallBead;
 use timplan::machine::profile::Kind;
 use timplan::model::warnings::Warning;
 use timplan::model::{Model, ModelOptions};
@@ -207,6 +208,9 @@ pub fn run(args: Args) -> Result<Outcome> {
         );
     }
     inputs::print_warnings(&args.product, &model);
+    if let Some(profile) = &profile {
+        bead_warning(&model, &product, profile);
+    }
 
     let config = RunsConfig {
         runs: args.runs as usize,
@@ -385,6 +389,21 @@ pub fn run(args: Args) -> Result<Outcome> {
             out_dir.display()
         );
     }
+    if let Some(profile) = &profile {
+        let path = outputs::best_path(&optimized).0;
+        let lambda = timplan::model::deposit::Layout::of(path, model.default_amount_mm3, None)
+            .pieces
+            .iter()
+            .map(|p| p.lambda_mm3_per_mm)
+            .fold(0.0, f64::max);
+        if let Some(tall) = TallBead::check(
+            lambda,
+            product.process.bead_width_mm,
+            profile.heights.dispense_z_mm,
+        ) {
+            eprintln!("timplan: warning: the delivered path's bead on {}: {tall}", profile.name);
+        }
+    }
     let converged = match (&optimized, args.select) {
         (_, SelectArg::Robust) => delivery.usable(),
         (Optimized::Whole(runs), _) => runs.converged,
@@ -499,6 +518,33 @@ fn start_strokes(file: &FsPath, product: &Product) -> Result<Vec<Vec<Point>>> {
         );
     }
     Ok(strokes)
+}
+
+/// Before the runs (issue 32): the bead that the runs' first stroke lays
+/// (the walk along the surface's arms, or the tour of it, over the whole
+/// domain), checked against the nozzle's height (`machine::bead`).
+fn bead_warning(model: &Model, product: &Product, profile: &Profile) {
+    let window = [0.0, 0.0, product.domain.width, product.domain.height];
+    let first = timplan::optimize::skeleton::arms_walk(model, window).or_else(|| {
+        let space = timplan::optimize::search::SearchSpace::new(window, 8, None, None).ok()?;
+        timplan::optimize::start::tour(model, &space, 0).map(|x| space.points(&x))
+    });
+    let Some(first) = first else { return };
+    let length = timplan::geom::polyline_length(&first);
+    if length <= 0.0 {
+        return;
+    }
+    let lambda = model.default_amount_mm3 / length;
+    if let Some(tall) = TallBead::check(
+        lambda,
+        product.process.bead_width_mm,
+        profile.heights.dispense_z_mm,
+    ) {
+        eprintln!(
+            "timplan: warning: the runs' first stroke ({length:.0} mm for {:.0} mm³) on {}: {tall}; the runs may lengthen the path, and the delivered path is checked again",
+            model.default_amount_mm3, profile.name
+        );
+    }
 }
 
 /// The robust selection's polish budget per area (docs/optimizer.md,

@@ -4,6 +4,7 @@
 //! passes and the program reads back as intended.
 
 pub mod as_run;
+pub mod bead;
 pub mod checks;
 pub mod corners;
 pub mod cycle;
