@@ -113,6 +113,35 @@ impl Path {
         self.strokes.iter().map(|s| s.len().saturating_sub(1)).sum()
     }
 
+    /// Straight runs of all strokes: segments, with consecutive pieces in
+    /// the same direction counted as one, and pieces of zero length not at
+    /// all. A program read back comes as one piece per planned move (a
+    /// serpentine of 9 segments as 768 pieces); this is what an engineer
+    /// counts as its segments.
+    pub fn straight_runs(&self) -> usize {
+        let mut runs = 0;
+        for stroke in &self.strokes {
+            let mut last: Option<[f64; 2]> = None;
+            for w in stroke.windows(2) {
+                let d = [w[1][0] - w[0][0], w[1][1] - w[0][1]];
+                let len = d[0].hypot(d[1]);
+                if len == 0.0 {
+                    continue;
+                }
+                let same = last.is_some_and(|l: [f64; 2]| {
+                    let cross = l[0] * d[1] - l[1] * d[0];
+                    let dot = l[0] * d[0] + l[1] * d[1];
+                    dot > 0.0 && cross.abs() <= 1e-9 * len * l[0].hypot(l[1])
+                });
+                if !same {
+                    runs += 1;
+                }
+                last = Some(d);
+            }
+        }
+        runs
+    }
+
     /// Whether the path carries its own amount (a program's): per-segment
     /// amounts or dots.
     pub fn has_own_amount(&self) -> bool {
@@ -425,6 +454,19 @@ mod tests {
         assert_eq!(p.extra["run"], 7);
         let back = Path::from_json_value(p.to_json_value(), "again").unwrap();
         assert_eq!(back, p);
+    }
+
+    #[test]
+    fn straight_runs_count_collinear_pieces_once() {
+        let p = Path::from_strokes(vec![
+            vec![[0.0, 0.0], [1.0, 0.0], [2.5, 0.0], [2.5, 0.0], [2.5, 3.0], [0.0, 3.0]],
+            vec![[5.0, 5.0], [6.0, 6.0]],
+        ]);
+        assert_eq!(p.segment_count(), 6);
+        assert_eq!(p.straight_runs(), 4);
+        // Turning back along the same line is a new run.
+        let back = Path::from_strokes(vec![vec![[0.0, 0.0], [2.0, 0.0], [1.0, 0.0]]]);
+        assert_eq!(back.straight_runs(), 2);
     }
 
     #[test]

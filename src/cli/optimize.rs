@@ -59,9 +59,11 @@ pub struct Args {
     restarts: RestartsArg,
     /// How each run spends its budget: `tour` starts from a stroke through
     /// cluster centres of the cooling surface (clustered per run) with
-    /// σ0 = 0.05, searches strokes of ⌈K/2⌉ segments (each cut in two) for
-    /// the first half, then all K + 1 points from the best of them;
-    /// `coarse-to-fine` does the same from the window centre with σ0 = 1/6;
+    /// σ0 = 0.05, searches strokes of ⌈K/2⌉ segments (each cut in two) on
+    /// cells twice as wide for the first 35 % of the budget, then all K + 1
+    /// points from the best of them (on a surface with arms, an E or a
+    /// comb: one phase from a walk along the arms); `coarse-to-fine`
+    /// searches the first half from the window centre with σ0 = 1/6;
     /// `direct` is the paper's set-up, one CMA-ES from the window centre.
     #[arg(long, value_enum, default_value_t = StrategyArg::Tour)]
     strategy: StrategyArg,

@@ -159,6 +159,8 @@ pub struct Verdict {
 pub struct Side {
     pub role: Role,
     pub strokes: usize,
+    /// Straight runs (`Path::straight_runs`): a program read back comes as
+    /// one piece per planned move.
     pub segments: usize,
     pub dots: usize,
     pub length_mm: f64,
@@ -396,7 +398,7 @@ fn side(
     Ok(Side {
         role,
         strokes: path.strokes.len(),
-        segments: path.segment_count(),
+        segments: path.straight_runs(),
         dots: path.dots.len(),
         // `+ 0.0`: an empty sum is −0.0, and a dot matrix has no strokes.
         length_mm: path.length_mm() + 0.0,

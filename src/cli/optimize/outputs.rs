@@ -56,8 +56,12 @@ impl RunInfo<'_> {
     /// [`strategy_text`] of the runs, naming the `--from` file.
     pub fn strategy(&self) -> String {
         match self.from {
-            Some(file) => format!("{} {}", strategy_text(self.config.strategy), file.display()),
-            None => strategy_text(self.config.strategy),
+            Some(file) => format!(
+                "{} {}",
+                strategy_text(self.config.strategy, self.config.sigma0),
+                file.display()
+            ),
+            None => strategy_text(self.config.strategy, self.config.sigma0),
         }
     }
 }
@@ -109,10 +113,12 @@ pub fn restarts_name(r: Restarts) -> &'static str {
     }
 }
 
-/// The strategy as `--strategy` names it, with its parameters.
-pub fn strategy_text(s: Strategy) -> String {
+/// The strategy as `--strategy` names it, with its parameters (issue 28:
+/// the default printed as "coarse-to-fine"). `sigma0` is the
+/// configuration's, which only a start from the window centre uses.
+pub fn strategy_text(s: Strategy, sigma0: f64) -> String {
     match s {
-        Strategy::Direct => "direct".into(),
+        Strategy::Direct => format!("direct (one CMA-ES from the window centre, σ0 = {sigma0:.4})"),
         Strategy::FromPath { sigma0 } => {
             format!("from a given path's strokes with σ0 = {sigma0}:")
         }
@@ -122,22 +128,36 @@ pub fn strategy_text(s: Strategy) -> String {
             start,
             coarse_cells,
         } => {
-            let from = match start {
-                Start::Centre => String::new(),
-                Start::Tour { sigma0 } => {
-                    format!(", from a tour of the cooling surface with σ0 = {sigma0}")
-                }
+            let (name, from) = match start {
+                Start::Centre => ("coarse-to-fine", format!("from the window centre with σ0 = {sigma0:.4}")),
+                Start::Tour { sigma0 } => (
+                    "tour",
+                    format!("from a tour of the cooling surface with σ0 = {sigma0}"),
+                ),
             };
             let on = if coarse_cells > 1 {
-                format!(" on cells {coarse_cells}× as wide")
+                format!(", scored on cells {coarse_cells}× as wide")
             } else {
                 String::new()
             };
             format!(
-                "coarse-to-fine ({:.0} % of the budget coarse{on}{from}, then σ = {refine_sigma})",
+                "{name} (the first {:.0} % of the budget on strokes of ⌈K/2⌉ segments{on}, {from}; then all K + 1 points with σ = {refine_sigma})",
                 100.0 * coarse_share
             )
         }
+    }
+}
+
+/// The σ0 the runs start with: the tour's or the given path's, else the
+/// configuration's (from the window centre).
+pub fn start_sigma0(s: Strategy, centre_sigma0: f64) -> f64 {
+    match s {
+        Strategy::FromPath { sigma0 }
+        | Strategy::CoarseToFine {
+            start: Start::Tour { sigma0 },
+            ..
+        } => sigma0,
+        _ => centre_sigma0,
     }
 }
 
@@ -151,7 +171,7 @@ fn config_json(run: &RunInfo) -> Value {
         "restarts": restarts_name(c.restarts),
         "strategy": run.strategy(),
         "population": c.population,
-        "sigma0": c.sigma0,
+        "sigma0": start_sigma0(c.strategy, c.sigma0),
     });
     if let (Some(strokes), Some(map)) = (run.strokes, config.as_object_mut()) {
         map.insert("strokes".into(), json!(strokes.name()));

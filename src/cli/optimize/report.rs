@@ -224,15 +224,7 @@ fn summary(run: &RunInfo, optimized: &Optimized) -> Vec<(String, String)> {
         ),
         (
             "CMA-ES".to_string(),
-            match run.from {
-                None => format!(
-                    "from the window centre, σ0 = {:.4}; {}; restarts {}",
-                    c.sigma0,
-                    run.strategy(),
-                    restarts_name(c.restarts)
-                ),
-                Some(_) => format!("{}; restarts {}", run.strategy(), restarts_name(c.restarts)),
-            },
+            format!("{}; restarts {}", run.strategy(), restarts_name(c.restarts)),
         ),
         (
             "time".to_string(),
