@@ -29,17 +29,34 @@ pub fn run(args: Args) -> Result<Outcome> {
     let (product, path) = args.input.load()?;
     let model = Model::new(&product, args.model.options());
     let mut ws = model.workspace();
+    let warm = Instant::now();
     let first = model.evaluate(&path, &mut ws)?; // warm-up, and the value every run must repeat
+    // Said up front (issue 28: 64 s without a word), from the warm-up.
+    let passes = if machine_name.is_some() { 3.0 } else { 1.0 };
+    let guess = warm.elapsed().as_secs_f64() * args.evals as f64 * passes;
+    if !args.json && guess > 2.0 {
+        eprintln!(
+            "timing {} evaluations{}: about {:.0} s",
+            args.evals,
+            if machine_name.is_some() { " three ways" } else { "" },
+            guess
+        );
+    }
+    let bar = super::progress_bar(args.evals, "evaluations", args.json || guess <= 2.0);
     let cpu_start = timplan::clock::thread_cpu_seconds();
     let start = Instant::now();
-    for _ in 0..args.evals {
+    for i in 0..args.evals {
         let eval = model.evaluate(&path, &mut ws)?;
         anyhow::ensure!(
             eval.objective.to_bits() == first.objective.to_bits(),
             "evaluation is not repeatable"
         );
+        if i % 16 == 0 {
+            bar.set_position(i);
+        }
     }
     let seconds = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
     let us_per_eval = seconds * 1e6 / args.evals as f64;
     // CPU time is what a busy machine does not inflate; wall time is the spec's figure.
     let cpu = cpu_start.and_then(|a| timplan::clock::thread_cpu_seconds().map(|b| b - a));
