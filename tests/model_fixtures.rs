@@ -204,6 +204,7 @@ fn the_model_agrees_given_the_fixture_masks() {
         let masks = Masks {
             grid,
             vent: vec![false; cool.len()],
+            floors: Vec::new(),
             over: cool.iter().map(|c| 1.0 - c).collect(),
             tab: grid_of(&expected, "M_tab"),
             cool,

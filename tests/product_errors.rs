@@ -585,3 +585,51 @@ fn a_region_wholly_outside_the_domain_is_said_to_be_wholly_outside() {
         "{err}"
     );
 }
+
+// --- region floors (docs/model.md §4.5) -----------------------------------
+
+#[test]
+fn a_floor_of_zero_is_refused_with_the_accepted_range() {
+    assert_says(
+        &refusal("min-coverage-zero"),
+        &[
+            ":13:16:",
+            "cooling[0].min_coverage (\"pad\") must be a share of the region in (0, 1], found 0",
+        ],
+    );
+}
+
+#[test]
+fn a_floor_given_as_a_percentage_says_so() {
+    assert_says(
+        &refusal("min-coverage-percent"),
+        &[
+            ":15:16:",
+            "cooling[1].min_coverage (\"pad B\") must be a share of the region in (0, 1], found 90",
+            "a share, not a percentage: 0.9 for 90 %",
+        ],
+    );
+}
+
+#[test]
+fn a_floor_as_text_is_refused() {
+    assert_says(
+        &refusal("min-coverage-string"),
+        &[
+            ":12:16:",
+            "cooling[0].min_coverage must be a number, found a string",
+        ],
+    );
+}
+
+#[test]
+fn a_floor_on_a_taboo_zone_is_refused_as_such() {
+    assert_says(
+        &refusal("min-coverage-taboo"),
+        &[
+            ":15:16:",
+            "taboo[0].min_coverage: a floor is the share of a cooling region",
+            "a taboo zone has none",
+        ],
+    );
+}

@@ -22,6 +22,7 @@ fn pad(name: &str) -> RegionCoverage {
         coverage: 31.5 / 35.0,
         uncovered_cells: (11..=18).collect(),
         uncovered_mm2: 3.5,
+        min_coverage: None,
     }
 }
 

@@ -336,5 +336,6 @@ fn to_region(
         circle,
         name: Some(format!("{}: {}", d.source.layer, d.source.entity)),
         vent: false,
+        min_coverage: None,
     })
 }

@@ -20,7 +20,7 @@ pub use geometry::CIRCLE_VERTICES;
 pub use groups::CoolingGroup;
 pub use parse::{MAX_GRID_CELLS, ProductError};
 pub use raster::{Grid, Masks};
-pub use region_cover::{RegionCoverage, RegionMasks};
+pub use region_cover::{Floor, RegionCoverage, RegionMask, RegionMasks};
 pub use split::STITCH_TOL_MM;
 pub use toml_write::product_toml;
 
@@ -62,6 +62,10 @@ pub struct Region {
     /// taboo zone with `vent = true` is one; a cooling region with
     /// `vent_holes = true` has its holes as such.
     pub vent: bool,
+    /// A cooling region's floor, `min_coverage = m_r` in (0, 1]
+    /// (`docs/model.md §4.5`): the share of the region that must be
+    /// covered at the widest gap. Always `None` on a taboo zone.
+    pub min_coverage: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -8,6 +8,7 @@
 
 use super::clip::{Bands, Side, clip_band, signed_area_about};
 use super::geometry::ring_bounds;
+use super::region_cover::{Floor, RegionMask};
 use super::{Domain, Product, Region};
 use crate::geom::Point;
 
@@ -38,6 +39,9 @@ pub struct Masks {
     /// fraction is at least 0.5; they let air out as the sink ring does.
     /// All false without vents.
     pub vent: Vec<bool>,
+    /// The cooling regions' floors (`docs/model.md §4.5`), each with the
+    /// region's own mask; empty for a product without floors.
+    pub floors: Vec<Floor>,
 }
 
 fn cells_along(length_mm: f64, cell_mm: f64) -> usize {
@@ -84,6 +88,7 @@ impl Masks {
         let tab = coverage(grid, &product.taboo);
         Masks {
             vent: vent_cells(grid, product),
+            floors: Floor::of(grid, product),
             ..Masks::of(grid, cool, tab)
         }
     }
@@ -100,6 +105,7 @@ impl Masks {
         Masks {
             grid,
             vent: vec![false; cool.len()],
+            floors: Vec::new(),
             cool,
             tab,
             over,
@@ -136,8 +142,18 @@ impl Masks {
                 vent[grid.index(ix / f, iy / f)] |= self.vent[g.index(ix, iy)];
             }
         }
+        // A floor's mask is coarsened as the cooling mask is.
+        let floors = self
+            .floors
+            .iter()
+            .map(|f| Floor {
+                mask: RegionMask::from_dense(&mean(&f.mask.to_dense(g.len()))),
+                ..f.clone()
+            })
+            .collect();
         Masks {
             vent,
+            floors,
             ..Masks::of(grid, mean(&self.cool), mean(&self.tab))
         }
     }

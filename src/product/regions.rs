@@ -4,7 +4,7 @@
 use std::ops::Range;
 
 use super::geometry::{self, AREA_REL_TOL, normalize_ring};
-use super::toml_read::{Table, fmt_num};
+use super::toml_read::{Field, Source, Table, fmt_num};
 use super::{Circle, Domain, ProductError, Region, RegionKind};
 
 /// A region and the span of the table it came from, for messages.
@@ -28,7 +28,26 @@ fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Regi
         RegionKind::Taboo => "vent",
         RegionKind::Cooling => "vent_holes",
     };
-    t.check_keys(&["name", "outer", "holes", "circle", vent_key])?;
+    // A floor on a taboo zone is refused as such, not as an unknown key.
+    if kind == RegionKind::Taboo
+        && let Some(field) = t.get("min_coverage")
+    {
+        return Err(src.error(
+            &field.span,
+            format!(
+                "{}: a floor is the share of a cooling region that must be covered; a taboo \
+                 zone has none (it is kept clean by w_comp_tab): move min_coverage to a \
+                 [[cooling]] table or remove it",
+                field.name
+            ),
+        ));
+    }
+    match kind {
+        RegionKind::Cooling => {
+            t.check_keys(&["name", "outer", "holes", "circle", vent_key, "min_coverage"])?
+        }
+        RegionKind::Taboo => t.check_keys(&["name", "outer", "holes", "circle", vent_key])?,
+    }
     let vent = match t.get(vent_key) {
         None => false,
         Some(field) => field.boolean(src)?,
@@ -46,6 +65,10 @@ fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Regi
             Some(text.to_string())
         }
     };
+    let min_coverage = t
+        .get("min_coverage")
+        .map(|field| read_floor(src, &field, name.as_deref()))
+        .transpose()?;
     let polygon_label = match &name {
         None => format!("{}[{index}] (polygon)", kind.table()),
         Some(name) => format!("{}[{index}] \"{name}\" (polygon)", kind.table()),
@@ -88,6 +111,7 @@ fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Regi
                 circle: None,
                 name,
                 vent,
+                min_coverage,
             })
         }
         (None, Some(circle_field)) => {
@@ -126,9 +150,41 @@ fn read_region(t: &Table<'_, '_>, kind: RegionKind, index: usize) -> Result<Regi
                 circle: Some(circle),
                 name,
                 vent,
+                min_coverage,
             })
         }
     }
+}
+
+/// A cooling region's floor, `min_coverage` (`docs/model.md §4.5`): a
+/// share of the region in (0, 1]. `name` is the region's, for the message.
+fn read_floor(
+    src: &Source<'_>,
+    field: &Field<'_, '_>,
+    name: Option<&str>,
+) -> Result<f64, ProductError> {
+    let m = field.number(src)?;
+    if m > 0.0 && m <= 1.0 {
+        return Ok(m);
+    }
+    let hint = if m > 1.0 && m <= 100.0 {
+        format!(
+            " (a share, not a percentage: {} for {} %)",
+            fmt_num(m / 100.0),
+            fmt_num(m)
+        )
+    } else {
+        String::new()
+    };
+    Err(src.error(
+        &field.span,
+        format!(
+            "{}{} must be a share of the region in (0, 1], found {}{hint}",
+            field.name,
+            name.map_or_else(String::new, |n| format!(" (\"{n}\")")),
+            fmt_num(m)
+        ),
+    ))
 }
 
 /// Spec §1, between regions: inside the domain, no overlap within a kind,

@@ -211,6 +211,9 @@ pub(super) fn pieces_in(region: &Region, window: [f64; 4]) -> Vec<Region> {
                 circle: None,
                 name,
                 vent: region.vent,
+                // Each piece keeps the floor: in a window, the floor is on
+                // the region's part there.
+                min_coverage: region.min_coverage,
             }
         })
         .collect()

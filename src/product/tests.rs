@@ -268,3 +268,48 @@ fn sub_product_of_a_missing_split_is_an_error() {
         "{e}"
     );
 }
+
+#[test]
+fn floors_are_read_per_cooling_region_and_typed_back_out() {
+    // docs/model.md §4.5: `min_coverage` on the regions that have one;
+    // an integer 1 is a floor of the whole region.
+    let p = load(
+        "[[cooling]]\nname = \"a\"\nouter = [[5, 5], [15, 5], [15, 25], [5, 25]]\nmin_coverage = 0.95\n\
+         [[cooling]]\nouter = [[16, 5], [25, 5], [25, 25], [16, 25]]\n\
+         [[cooling]]\ncircle = { center = [30, 15], radius = 3 }\nmin_coverage = 1\n\
+         [[taboo]]\ncircle = { center = [37, 27], radius = 1 }\n",
+    );
+    let floors: Vec<_> = p.cooling.iter().map(|r| r.min_coverage).collect();
+    assert_eq!(floors, vec![Some(0.95), None, Some(1.0)]);
+    assert_eq!(p.taboo[0].min_coverage, None);
+    let text = product_toml(&p, &[]);
+    assert_eq!(text.matches("min_coverage = ").count(), 2, "{text}");
+    assert_eq!(Product::from_toml_str(&text, "back.toml").unwrap(), p);
+    // The masks carry one floor per floored region, with its own mask.
+    let masks = Masks::new(&p);
+    let got: Vec<_> = masks
+        .floors
+        .iter()
+        .map(|f| (f.region, f.min_coverage))
+        .collect();
+    assert_eq!(got, vec![(0, 0.95), (2, 1.0)]);
+    // 10 × 20 mm on 0.8 mm cells.
+    let cell2 = 0.8 * 0.8;
+    assert!((masks.floors[0].mask.sum() * cell2 - 200.0).abs() < 1e-9);
+    // A product without floors has none.
+    let plain = load("[[cooling]]\nouter = [[5, 5], [35, 5], [35, 25], [5, 25]]\n");
+    assert!(Masks::new(&plain).floors.is_empty());
+}
+
+#[test]
+fn a_region_cut_by_a_split_window_keeps_its_floor_on_each_piece() {
+    let p = load(
+        "[[cooling]]\nouter = [[5, 5], [35, 5], [35, 25], [5, 25]]\nmin_coverage = 0.9\n\
+         [[split]]\nwindow = [0, 0, 20, 30]\n[[split]]\nwindow = [20, 0, 40, 30]\n",
+    );
+    for i in 0..2 {
+        let (sub, _) = p.sub_product(i).unwrap();
+        assert_eq!(sub.cooling.len(), 1);
+        assert_eq!(sub.cooling[0].min_coverage, Some(0.9));
+    }
+}

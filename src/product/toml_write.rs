@@ -55,6 +55,10 @@ fn region_toml(region: &Region) -> String {
             }
         }
     }
+    if let Some(m) = region.min_coverage {
+        // docs/model.md §4.5: the region's floor.
+        out += &format!("min_coverage = {m:?}\n");
+    }
     if region.vent {
         // docs/model.md §1, Vents: a taboo zone vents itself, a cooling
         // region through its holes.

@@ -140,6 +140,7 @@ mod tests {
             coverage: 0.5,
             uncovered_mm2: cells.len() as f64,
             uncovered_cells: cells,
+            min_coverage: None,
         };
         assert_eq!(note(&[region(vec![])]), "no cooling cell left dry");
         assert_eq!(note(&[region(vec![3])]), "1 cell dry in 1 of 1 region");

@@ -56,6 +56,7 @@ pub fn product(name: &str) -> Product {
         circle: None,
         name: None,
         vent: false,
+        min_coverage: None,
     };
     Product {
         name: name.to_string(),

@@ -392,6 +392,7 @@ impl SmallScene {
                 circle: None,
                 name: None,
                 vent: false,
+                min_coverage: None,
             }],
             taboo: vec![Region {
                 kind: RegionKind::Taboo,
@@ -401,6 +402,7 @@ impl SmallScene {
                 circle: None,
                 name: None,
                 vent: false,
+                min_coverage: None,
             }],
             path,
             cool,
