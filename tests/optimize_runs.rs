@@ -223,6 +223,7 @@ fn fake_run(run: usize, objective: f64, converged: bool) -> RunResult {
         converged,
         amount_mm3: 100.0,
         lost_mm3: 0.0,
+        floors_missed: 0,
     };
     let evaluation = Evaluation {
         objective,

@@ -222,6 +222,7 @@ mod tests {
                 converged: true,
                 amount_mm3: 1.0,
                 lost_mm3: 0.0,
+                floors_missed: 0,
             },
             terms: Terms::default(),
             initial_void_area_mm2: 0.0,

@@ -68,6 +68,9 @@ pub struct Metrics {
     pub converged: bool,
     pub amount_mm3: f64,
     pub lost_mm3: f64,
+    /// Cooling regions below their floor (`docs/model.md §4.5`); a path
+    /// that misses any is not converged. 0 without floors.
+    pub floors_missed: usize,
 }
 
 /// The result of one evaluation.
@@ -230,6 +233,10 @@ impl Model {
             terms.comp_over += over;
             terms.comp_tab += tab;
         }
+        let widest = &ws.squeeze.checkpoints[0];
+        // §4.5: the floors, at the widest checkpoint, where coverage is read.
+        let (floor, floors_missed) = objective::floor_shortfall(&widest.m_comp, &self.masks.floors);
+        terms.floor = (!self.masks.floors.is_empty()).then_some(floor);
         terms.init_over = objective::initial_overflow(&ws.v0, &self.weights);
         let area_med_mm2 = ws.squeeze.sealed_cells as f64 * cell2;
         let void_init = (area_init_mm2 / self.cooling_area_mm2).min(1.0);
@@ -239,7 +246,6 @@ impl Model {
         terms.void_bin_init = if area_init_mm2 > 0.0 { 1.0 } else { 0.0 };
         terms.void_bin_med = if area_med_mm2 > 0.0 { 1.0 } else { 0.0 };
 
-        let widest = &ws.squeeze.checkpoints[0];
         let narrowest = ws.squeeze.checkpoints.last().unwrap_or(widest);
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         let coverage = dot(&widest.m_comp, &self.masks.cool) / self.cool_sum;
@@ -256,9 +262,13 @@ impl Model {
             void_init,
             void_med,
             overflow_ratio: (inside > 0.0).then(|| outside / inside),
-            converged: coverage >= COVERAGE_MIN && taboo <= TABOO_MAX && void <= VOID_MAX,
+            converged: coverage >= COVERAGE_MIN
+                && taboo <= TABOO_MAX
+                && void <= VOID_MAX
+                && floors_missed == 0,
             amount_mm3: amount,
             lost_mm3: lost,
+            floors_missed,
         };
         Evaluation {
             objective: terms.objective(config),

@@ -3,7 +3,7 @@
 //! is computed once in [`Weights::new`].
 
 use super::edt::edt;
-use crate::product::{Masks, ObjectiveConfig, Weighting};
+use crate::product::{Floor, Masks, ObjectiveConfig, Weighting};
 
 /// Per-cell weights of the S-area and S-init strategies.
 #[derive(Debug, Clone)]
@@ -61,6 +61,10 @@ impl Weights {
     }
 }
 
+/// `w_floor` of `docs/model.md §4.5`, fixed: a region one point short of
+/// its floor costs 1, as much as the whole overflow term at its cap.
+pub const W_FLOOR: f64 = 100.0;
+
 /// The unweighted terms of the objective (spec §4), the coverage terms
 /// summed over the checkpoints.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
@@ -73,6 +77,10 @@ pub struct Terms {
     pub void_area_med: f64,
     pub void_bin_init: f64,
     pub void_bin_med: f64,
+    /// `Σ_r max(0, m_r − cov_r)` of §4.5, unweighted; `None` for a product
+    /// without floors, whose `L` (and JSON) is then as it was before them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor: Option<f64>,
 }
 
 impl Terms {
@@ -90,14 +98,19 @@ impl Terms {
         ]
     }
 
-    /// The total `L` of spec §4.4.
+    /// The total `L` of spec §4.4, plus `L_floor = w_floor · floor` (§4.5)
+    /// when the product has floors.
     pub fn objective(&self, c: &ObjectiveConfig) -> f64 {
-        c.w_comp_cool * self.comp_cool
+        let l = c.w_comp_cool * self.comp_cool
             + c.w_comp_over * self.comp_over
             + c.w_comp_tab * self.comp_tab
             + c.w_init_over * self.init_over
             + c.w_void_bin * (self.void_bin_init + self.void_bin_med)
-            + c.w_void_area * (self.void_area_init + self.void_area_med)
+            + c.w_void_area * (self.void_area_init + self.void_area_med);
+        match self.floor {
+            Some(floor) => l + W_FLOOR * floor,
+            None => l,
+        }
     }
 }
 
@@ -150,6 +163,20 @@ pub fn coverage_terms(
     }
 }
 
+/// The floors' part of §4.5 at the widest checkpoint's `m_comp`:
+/// `(Σ_r max(0, m_r − cov_r), regions with cov_r < m_r)`.
+pub fn floor_shortfall(m_comp: &[f64], floors: &[Floor]) -> (f64, usize) {
+    let (mut shortfall, mut missed) = (0.0, 0);
+    for f in floors {
+        let cov = f.mask.coverage(m_comp);
+        if cov < f.min_coverage {
+            shortfall += f.min_coverage - cov;
+            missed += 1;
+        }
+    }
+    (shortfall, missed)
+}
+
 /// `L_init,over` (§4.2): the weighted share of non-cooling cells that the
 /// initial deposit touches.
 pub fn initial_overflow(v0: &[f64], weights: &Weights) -> f64 {
@@ -163,4 +190,43 @@ pub fn initial_overflow(v0: &[f64], weights: &Weights) -> f64 {
         .map(|(_, w)| w)
         .sum();
     touched / weights.init_sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::product::Product;
+
+    #[test]
+    fn floor_shortfall_by_hand() {
+        // docs/model.md §4.5 on four 1 mm cells: "left" covers cells 0–1,
+        // floor 0.9; the other covers half of cell 2 and all of cell 3,
+        // floor 0.5.
+        let text = "name = \"t\"\n[domain]\nwidth = 4.0\nheight = 1.0\ncell = 1.0\n\
+                    [process]\ngap = 0.5\nbead_width = 1.0\n\
+                    [[cooling]]\nname = \"left\"\nouter = [[0, 0], [2, 0], [2, 1], [0, 1]]\n\
+                    min_coverage = 0.9\n\
+                    [[cooling]]\nouter = [[2.5, 0], [4, 0], [4, 1], [2.5, 1]]\nmin_coverage = 0.5\n";
+        let product = Product::from_toml_str(text, "t.toml").unwrap();
+        let masks = Masks::new(&product);
+        // Left fully wet (cov 1, nothing short); right: 0.5 of its half
+        // cell, nothing of the other: cov = 0.25 / 1.5 = 1/6, short by 1/3.
+        let (shortfall, missed) = floor_shortfall(&[1.0, 1.0, 0.5, 0.0], &masks.floors);
+        assert!(
+            (shortfall - (0.5 - 0.25 / 1.5)).abs() < 1e-15,
+            "{shortfall}"
+        );
+        assert_eq!(missed, 1);
+        let terms = Terms {
+            floor: Some(shortfall),
+            ..Terms::default()
+        };
+        let l = terms.objective(&ObjectiveConfig::default());
+        assert!((l - 100.0 / 3.0).abs() < 1e-12, "{l}");
+        // Both met: nothing short, nothing missed.
+        assert_eq!(
+            floor_shortfall(&[1.0, 1.0, 1.0, 0.5], &masks.floors),
+            (0.0, 0)
+        );
+    }
 }

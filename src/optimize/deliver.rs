@@ -142,6 +142,13 @@ pub fn unconverged_reasons(m: &Metrics) -> Vec<String> {
             100.0 * MAX_VOID
         ));
     }
+    if m.floors_missed > 0 {
+        // docs/model.md §4.5; the regions' lists say which.
+        why.push(match m.floors_missed {
+            1 => "a cooling region below its floor (min_coverage)".to_string(),
+            n => format!("{n} cooling regions below their floors (min_coverage)"),
+        });
+    }
     why
 }
 
