@@ -20,6 +20,7 @@ fn metrics(coverage: f64, converged: bool) -> Metrics {
             ("comp_over".into(), 0.08646),
             ("<weird & term>".into(), 0.0),
         ],
+        floors_missed: None,
     }
 }
 

@@ -170,6 +170,7 @@ fn metrics() -> Metrics {
         lost_mm3: 0.0,
         objective: 0.1,
         terms: vec![],
+        floors_missed: None,
     }
 }
 

@@ -6,6 +6,7 @@ use super::model_choice::ModelChoice;
 use super::{Outcome, inputs};
 use anyhow::Result;
 use timplan::machine::Profile;
+use timplan::model::objective::W_FLOOR;
 use timplan::model::{Evaluation, MODEL_VERSION, Model, ModelOptions, Workspace};
 use timplan::optimize::machine::{MachineAware, MachineLimits, MachineScore};
 use timplan::path::Path;
@@ -236,20 +237,44 @@ fn run_batch(args: &Args) -> Result<Outcome> {
 /// `regions: [{name, coverage, area_mm2, uncovered_cells, uncovered_mm2}]`
 /// (`docs/cad.md`, "Reporting"): coverage per cooling region at the widest
 /// gap; `uncovered_cells` counts the region's cells left dry, `uncovered_mm2`
-/// is the region's area in them.
+/// is the region's area in them. A region with a floor also gives
+/// `min_coverage` (`docs/model.md §4.5`).
 pub fn regions_json(regions: &[RegionCoverage]) -> serde_json::Value {
     regions
         .iter()
         .map(|r| {
-            serde_json::json!({
+            let mut entry = serde_json::json!({
                 "name": r.name,
                 "coverage": r.coverage,
                 "area_mm2": r.area_mm2,
                 "uncovered_cells": r.uncovered_cells.len(),
                 "uncovered_mm2": r.uncovered_mm2,
-            })
+            });
+            if let Some(m) = r.min_coverage {
+                entry["min_coverage"] = m.into();
+            }
+            entry
         })
         .collect()
+}
+
+/// A region's floor in words for the tables: `floor 90 %, met` (empty
+/// without a floor).
+pub fn floor_text(r: &RegionCoverage) -> String {
+    match r.min_coverage {
+        None => String::new(),
+        Some(m) => format!(
+            "floor {} %, {}",
+            fixed_trim(100.0 * m),
+            if r.below_floor() { "MISSED" } else { "met" }
+        ),
+    }
+}
+
+/// A percentage as an engineer writes a floor: `90`, `92.5`.
+fn fixed_trim(x: f64) -> String {
+    let text = format!("{x:.2}");
+    text.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// The per-region lines under the metrics table.
@@ -259,13 +284,19 @@ pub fn regions_text(regions: &[RegionCoverage]) -> String {
 ",
     );
     for r in regions {
+        let floor = floor_text(r);
         out += &format!(
-            "    {:<28} {:>7.2} %   {:.3} mm², {} cells dry ({:.3} mm²)\n",
+            "    {:<28} {:>7.2} %   {:.3} mm², {} cells dry ({:.3} mm²){}\n",
             r.name,
             100.0 * r.coverage,
             r.area_mm2,
             r.uncovered_cells.len(),
-            r.uncovered_mm2
+            r.uncovered_mm2,
+            if floor.is_empty() {
+                floor
+            } else {
+                format!("; {floor}")
+            }
         );
     }
     out
@@ -292,6 +323,10 @@ pub fn evaluation_json(eval: &Evaluation) -> serde_json::Value {
         "sealed_cells": eval.sealed_cells,
         "terms": eval.terms,
     });
+    if eval.terms.floor.is_some() {
+        // docs/model.md §4.5: only a product with floors has the key.
+        value["floors_missed"] = m.floors_missed.into();
+    }
     without_negative_zeros(&mut value);
     value
 }
@@ -343,14 +378,34 @@ pub fn evaluation_text(name: &str, eval: &Evaluation) -> String {
     );
     out += &format!("  amount           {} mm³\n", fixed(m.amount_mm3, 3));
     out += &format!(
-        "  converged        {}   (coverage ≥ 80 %, taboo ≤ 1 %, voids ≤ 5 %)\n",
-        if m.converged { "yes" } else { "NO" }
+        "  converged        {}   ({})\n",
+        if m.converged { "yes" } else { "NO" },
+        converged_rule(eval)
     );
     out += "  terms\n";
     for (k, v) in t.entries() {
         out += &format!("    {k:<15} {}\n", fixed(v, 6));
     }
+    if let Some(floor) = t.floor {
+        out += &format!(
+            "    {:<15} {}   (× w_floor {}: {} of the objective)\n",
+            "floor",
+            fixed(floor, 6),
+            W_FLOOR,
+            fixed(W_FLOOR * floor, 6)
+        );
+    }
     out
+}
+
+/// What `converged` asks (`docs/model.md §5`), with the floors when the
+/// product has any (§4.5).
+pub fn converged_rule(eval: &Evaluation) -> String {
+    let mut rule = String::from("coverage ≥ 80 %, taboo ≤ 1 %, voids ≤ 5 %");
+    if eval.terms.floor.is_some() {
+        rule += ", every region at its floor";
+    }
+    rule
 }
 
 /// The machine's lines under the metrics: `L_machine` and its violations.

@@ -22,7 +22,7 @@ use timplan::optimize::runs::{
     Problem, Progress, Runs, RunsConfig, SegmentRange, Selection, Strategy, optimize,
 };
 use timplan::optimize::split::{SplitResult, optimize_split};
-use timplan::product::{CoolingGroup, Product};
+use timplan::product::{CoolingGroup, Product, RegionMasks};
 
 mod baseline;
 mod delivered;
@@ -321,6 +321,7 @@ pub fn run(args: Args) -> Result<Outcome> {
         &optimized,
         &cross,
         outputs::best_machine(&optimized).is_none_or(|m| m.cost.is_free()),
+        &RegionMasks::new(&product),
     );
     let run = outputs::RunInfo {
         product_file: &args.product,
@@ -354,6 +355,10 @@ pub fn run(args: Args) -> Result<Outcome> {
             args.product.display(),
             out_dir.display()
         );
+    }
+    // docs/optimizer.md, "Region floors": a pad left below 80 %, floor or not.
+    for warning in delivery.region_warnings() {
+        eprintln!("timplan: warning: {warning}");
     }
     let converged = match (&optimized, args.select) {
         (_, SelectArg::Robust) => delivery.usable(),

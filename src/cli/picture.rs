@@ -20,11 +20,14 @@ pub fn metrics(eval: &Evaluation) -> report::Metrics {
         amount_mm3: m.amount_mm3,
         lost_mm3: m.lost_mm3,
         objective: eval.objective,
+        // The floor term only for a product with floors (docs/model.md §4.5).
         terms: t
             .entries()
             .iter()
             .map(|(k, v)| (k.to_string(), *v))
+            .chain(t.floor.map(|f| ("floor".to_string(), f)))
             .collect(),
+        floors_missed: t.floor.map(|_| m.floors_missed),
     }
 }
 

@@ -115,8 +115,22 @@ impl Judged {
 }
 
 /// Why metrics are not converged (`docs/model.md §5`), each with its
-/// number and the limit.
+/// number and the limit; the floors missed (§4.5) as a count, since the
+/// metrics do not name regions.
 pub fn unconverged_reasons(m: &Metrics) -> Vec<String> {
+    let mut why = limit_reasons(m);
+    if m.floors_missed > 0 {
+        why.push(match m.floors_missed {
+            1 => "a cooling region below its floor (min_coverage)".to_string(),
+            n => format!("{n} cooling regions below their floors (min_coverage)"),
+        });
+    }
+    why
+}
+
+/// The limits of `docs/model.md §5` that `m` breaks, each with its number
+/// and the limit (the floors of §4.5 left out).
+pub fn limit_reasons(m: &Metrics) -> Vec<String> {
     use crate::model::{
         COVERAGE_MIN as MIN_COVERAGE, TABOO_MAX as MAX_TABOO, VOID_MAX as MAX_VOID,
     };
@@ -141,13 +155,6 @@ pub fn unconverged_reasons(m: &Metrics) -> Vec<String> {
             100.0 * m.void,
             100.0 * MAX_VOID
         ));
-    }
-    if m.floors_missed > 0 {
-        // docs/model.md §4.5; the regions' lists say which.
-        why.push(match m.floors_missed {
-            1 => "a cooling region below its floor (min_coverage)".to_string(),
-            n => format!("{n} cooling regions below their floors (min_coverage)"),
-        });
     }
     why
 }

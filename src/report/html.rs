@@ -33,6 +33,9 @@ pub struct Metrics {
     pub objective: f64,
     /// The objective's unweighted terms, `(name, value)`, e.g. `comp_over`.
     pub terms: Vec<(String, f64)>,
+    /// The cooling regions below their floor (`docs/model.md §4.5`);
+    /// `None` for a product without floors.
+    pub floors_missed: Option<usize>,
 }
 
 impl Metrics {
@@ -72,6 +75,17 @@ impl Metrics {
             format!("≤ {}", percent(VOID_MAX)),
             met(self.void <= VOID_MAX).into(),
         ]);
+        if let Some(missed) = self.floors_missed {
+            t.push([
+                "region floors".to_string(),
+                match missed {
+                    0 => "all met".to_string(),
+                    n => format!("{n} missed"),
+                },
+                "every region at its floor".to_string(),
+                met(missed == 0).into(),
+            ]);
+        }
         t.push([
             "overflow ratio".to_string(),
             overflow(self.overflow_ratio),
@@ -209,11 +223,16 @@ pub fn report_html(page: &ReportPage) -> Result<String, SceneError> {
     ));
     if !page.best_metrics.converged {
         out.push_str(&format!(
-            "<div class=\"banner\">Not converged: no run met all criteria (coverage ≥ {}, taboo ≤ {}, void ≤ {}). \
+            "<div class=\"banner\">Not converged: no run met all criteria (coverage ≥ {}, taboo ≤ {}, void ≤ {}{}). \
              The path shown has the best objective overall and is not a usable result as it is.</div>\n",
             percent(COVERAGE_MIN),
             percent(TABOO_MAX),
-            percent(VOID_MAX)
+            percent(VOID_MAX),
+            if page.best_metrics.floors_missed.is_some() {
+                ", every region at its floor"
+            } else {
+                ""
+            }
         ));
     }
     if !page.summary.is_empty() {
@@ -264,12 +283,22 @@ pub fn report_html(page: &ReportPage) -> Result<String, SceneError> {
         out.push_str(&machine_html(machine, &page.best_metrics));
     }
     if !page.runs.is_empty() {
-        out.push_str(
+        out.push_str(&format!(
             "<h2>Runs, best first: converged runs first</h2>\n<p>Converged \
              runs come first, each group by objective: a path that is not converged \
-             (coverage &lt; 80 %, taboo &gt; 1 % or voids &gt; 5 %) is not usable, whatever \
+             (coverage &lt; 80 %, taboo &gt; 1 %{} voids &gt; 5 %{}) is not usable, whatever \
              its objective.</p>\n",
-        );
+            if page.best_metrics.floors_missed.is_some() {
+                ","
+            } else {
+                " or"
+            },
+            if page.best_metrics.floors_missed.is_some() {
+                " or a region below its floor"
+            } else {
+                ""
+            }
+        ));
         out.push_str(&runs_html(&page.runs)?);
     }
     out.push_str(&format!(
@@ -281,26 +310,47 @@ pub fn report_html(page: &ReportPage) -> Result<String, SceneError> {
 }
 
 /// One row per cooling region: its area, coverage, and the cells (and the
-/// region's area in them) that no material reached (`docs/cad.md`).
+/// region's area in them) that no material reached (`docs/cad.md`); when
+/// any region has a floor (`docs/model.md §4.5`), a column of floors.
 pub fn regions_table(regions: &[RegionCoverage]) -> Table {
-    let mut t = Table::new(&[
+    let floors = regions.iter().any(|r| r.min_coverage.is_some());
+    let mut headers = vec![
         "cooling region",
         "area",
         "coverage",
         "cells dry",
         "area dry",
-    ])
-    .numbers_from(1);
+    ];
+    if floors {
+        headers.push("floor");
+    }
+    let mut t = Table::new(&headers).numbers_from(1);
     for r in regions {
-        t.push([
+        let mut row = vec![
             r.name.clone(),
             format!("{} mm²", num(r.area_mm2, 2)),
             percent(r.coverage),
             r.uncovered_cells.len().to_string(),
             format!("{} mm²", num(r.uncovered_mm2, 2)),
-        ]);
+        ];
+        if floors {
+            row.push(floor_cell(r));
+        }
+        t.push(row);
     }
     t
+}
+
+/// `90.0 %, met`, `90.0 %, MISSED`, or `none`.
+pub fn floor_cell(r: &RegionCoverage) -> String {
+    match r.min_coverage {
+        None => "none".into(),
+        Some(m) => format!(
+            "{}, {}",
+            percent(m),
+            if r.below_floor() { "MISSED" } else { "met" }
+        ),
+    }
 }
 
 /// The metrics table with met and unmet criteria coloured.

@@ -35,16 +35,34 @@ pub fn side_regions_json(amount_mm3: f64, regions: &[RegionCoverage]) -> Value {
     })
 }
 
-/// One row per region: its coverage on each side.
+/// One row per region: its coverage on each side, and, when any region has
+/// a floor (`docs/model.md §4.5`), the floor, each side's coverage marked
+/// where it misses it.
 pub fn regions_table(sides: [&(f64, Vec<RegionCoverage>); 2]) -> Table {
-    let mut t = Table::new(&["cooling region", "area mm²", "expert", "optimized"]).numbers_from(1);
+    let floors = sides[0].1.iter().any(|r| r.min_coverage.is_some());
+    let mut headers = vec!["cooling region", "area mm²", "expert", "optimized"];
+    if floors {
+        headers.push("floor");
+    }
+    let mut t = Table::new(&headers).numbers_from(1);
+    let side = |r: &RegionCoverage| {
+        let missed = if r.below_floor() { " (below)" } else { "" };
+        format!("{:.2} %{missed}", 100.0 * r.coverage)
+    };
     for (e, o) in sides[0].1.iter().zip(&sides[1].1) {
-        t.push([
+        let mut row = vec![
             e.name.clone(),
             format!("{:.1}", e.area_mm2),
-            format!("{:.2} %", 100.0 * e.coverage),
-            format!("{:.2} %", 100.0 * o.coverage),
-        ]);
+            side(e),
+            side(o),
+        ];
+        if floors {
+            row.push(
+                e.min_coverage
+                    .map_or_else(|| "none".to_string(), |m| format!("{:.2} %", 100.0 * m)),
+            );
+        }
+        t.push(row);
     }
     t
 }

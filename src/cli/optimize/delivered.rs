@@ -3,15 +3,18 @@
 //! console, `best.json` and the report all show the delivered path's
 //! metrics under the heuristic and the Hele-Shaw model, its robust score
 //! `R`, how it was chosen, and, when no path is usable under both, which
-//! model refuses it and why (item 5).
+//! model refuses it and why (item 5). Each cooling region's coverage
+//! under both models goes with it (`docs/optimizer.md`, "Region floors"):
+//! a floor must hold under each, and a pad below 80 % is warned of.
 
 use super::Optimized;
 use crate::cli::crosscheck::Crosschecked;
-use crate::cli::evaluate::fixed;
+use crate::cli::evaluate::{fixed, floor_text};
 use serde_json::{Value, json};
-use timplan::model::Evaluation;
-use timplan::optimize::deliver::{Delivered, unconverged_reasons};
+use timplan::model::{COVERAGE_MIN, Evaluation};
+use timplan::optimize::deliver::{Delivered, limit_reasons};
 use timplan::optimize::runs::Runs;
+use timplan::product::{RegionCoverage, RegionMasks};
 
 /// The delivered path on the whole product under both models, and how each
 /// part chose it.
@@ -28,6 +31,9 @@ pub struct Delivery {
     pub whole: Option<timplan::optimize::split::WholeVerdict>,
     /// With a machine, the machine's verdict on the delivered path.
     pub machine_free: bool,
+    /// Each cooling region's coverage at the widest gap under the
+    /// heuristic and under the Hele-Shaw model, in `Product::cooling` order.
+    pub regions: [Vec<RegionCoverage>; 2],
 }
 
 impl Delivery {
@@ -36,6 +42,7 @@ impl Delivery {
         optimized: &Optimized,
         cross: &Crosschecked,
         machine_free: bool,
+        masks: &RegionMasks,
     ) -> Delivery {
         let part = |label: String, runs: &Runs| (label, runs.delivered.as_deref().cloned());
         let (parts, whole) = match optimized {
@@ -56,7 +63,80 @@ impl Delivery {
             parts,
             whole,
             machine_free,
+            regions: [&cross.both.h_ws, &cross.both.s_ws]
+                .map(|ws| crate::cli::picture::region_cover(masks, ws)),
         }
+    }
+
+    /// Why `e` (the model `k`, 0 heuristic, 1 Hele-Shaw) is not converged:
+    /// the limits of `docs/model.md §5`, and each region below its floor
+    /// by name (§4.5).
+    fn reasons(&self, k: usize, e: &Evaluation) -> Vec<String> {
+        let mut why = limit_reasons(&e.metrics);
+        for r in self.regions[k].iter().filter(|r| r.below_floor()) {
+            why.push(format!(
+                "{} {} % < its floor {} %",
+                r.name,
+                fixed(100.0 * r.coverage, 2),
+                fixed(100.0 * r.min_coverage.unwrap_or(0.0), 2)
+            ));
+        }
+        why
+    }
+
+    /// The console's lines of each region's coverage under both models
+    /// (each indented by two spaces, ending in `\n`).
+    pub fn regions_text(&self) -> String {
+        let [h, s] = &self.regions;
+        let width = h.iter().map(|r| r.name.chars().count()).max().unwrap_or(0);
+        let mut out = String::from(
+            "  coverage per cooling region at the widest gap (heuristic, Hele-Shaw):\n",
+        );
+        for (a, b) in h.iter().zip(s) {
+            let floor = floor_text(a);
+            let hs_missed = if b.below_floor() && !a.below_floor() {
+                " (MISSED under Hele-Shaw)"
+            } else {
+                ""
+            };
+            out += &format!(
+                "    {:<width$}  {:>7} %  {:>7} %{}{hs_missed}\n",
+                a.name,
+                fixed(100.0 * a.coverage, 2),
+                fixed(100.0 * b.coverage, 2),
+                if floor.is_empty() {
+                    floor
+                } else {
+                    format!("   {floor}")
+                }
+            );
+        }
+        out
+    }
+
+    /// `docs/optimizer.md`, "Region floors": each cooling region that the
+    /// delivered path leaves below 80 % under either model, floor or not.
+    pub fn region_warnings(&self) -> Vec<String> {
+        let [h, s] = &self.regions;
+        h.iter()
+            .zip(s)
+            .filter(|(a, b)| a.coverage.min(b.coverage) < COVERAGE_MIN)
+            .map(|(a, b)| {
+                format!(
+                    "the delivered path leaves the cooling region {} at {} % under the heuristic \
+                     model and {} % under Hele-Shaw, below {} %{}",
+                    a.name,
+                    fixed(100.0 * a.coverage, 2),
+                    fixed(100.0 * b.coverage, 2),
+                    fixed(100.0 * COVERAGE_MIN, 0),
+                    a.min_coverage.map_or_else(
+                        || " (it has no floor: min_coverage in its [[cooling]] table sets one)"
+                            .to_string(),
+                        |m| format!(" (its floor is {} %)", fixed(100.0 * m, 2))
+                    )
+                )
+            })
+            .collect()
     }
 
     /// `R = max(L_heuristic, L_hele-shaw)` of the delivered path on the
@@ -74,11 +154,14 @@ impl Delivery {
     /// What refuses the delivered path, each model with its reasons.
     pub fn refusals(&self) -> Vec<String> {
         let mut why = Vec::new();
-        for (name, e) in [
+        for (k, (name, e)) in [
             ("heuristic", &self.heuristic),
             ("Hele-Shaw", &self.hele_shaw),
-        ] {
-            let reasons = unconverged_reasons(&e.metrics);
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let reasons = self.reasons(k, e);
             if !reasons.is_empty() {
                 why.push(format!("the {name} model ({})", reasons.join(", ")));
             }
@@ -90,15 +173,26 @@ impl Delivery {
     }
 
     pub fn json(&self) -> Value {
-        let model = |e: &Evaluation| {
-            json!({
+        // Each model's coverage per region: a floor holds under both
+        // (docs/optimizer.md, "Region floors").
+        let model = |e: &Evaluation, regions: &[RegionCoverage]| {
+            let regions: Vec<Value> = regions
+                .iter()
+                .map(|r| json!({ "name": r.name, "coverage": r.coverage }))
+                .collect();
+            let mut v = json!({
                 "objective": e.objective,
                 "coverage": e.metrics.coverage,
                 "void": e.metrics.void,
                 "taboo": e.metrics.taboo,
                 "overflow_ratio": e.metrics.overflow_ratio,
                 "converged": e.metrics.converged,
-            })
+                "regions": regions,
+            });
+            if e.terms.floor.is_some() {
+                v["floors_missed"] = e.metrics.floors_missed.into();
+            }
+            v
         };
         let parts: Vec<Value> = self
             .parts
@@ -145,8 +239,8 @@ impl Delivery {
             "r": self.r(),
             "usable": self.usable(),
             "refused_by": self.refusals(),
-            "heuristic": model(&self.heuristic),
-            "hele_shaw": model(&self.hele_shaw),
+            "heuristic": model(&self.heuristic, &self.regions[0]),
+            "hele_shaw": model(&self.hele_shaw, &self.regions[1]),
             "parts": parts,
             "whole": self.whole.map(|w| json!({
                 "delivered_r": w.delivered.0,
@@ -255,7 +349,7 @@ impl Delivery {
         if !s.converged {
             return Some(format!(
                 "the delivered path is not converged under the Hele-Shaw model ({}); it may trap air or leave the surface dry on a real part",
-                unconverged_reasons(s).join(", ")
+                self.reasons(1, &self.hele_shaw).join(", ")
             ));
         }
         (s.void > 0.0).then(|| {

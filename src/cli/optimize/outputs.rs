@@ -349,6 +349,7 @@ pub fn summary_json(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> V
         "converged": run.converged(evaluation),
         "metrics": evaluation_json(evaluation),
         "delivered": run.delivery.map(super::delivered::Delivery::json),
+        "regions": run.delivery.map(|d| regions_json(&d.regions[0])),
         "path": strokes_json(path),
         "config": config_json(run),
         "seconds": run.seconds,
@@ -490,26 +491,25 @@ pub fn summary_text(run: &RunInfo, optimized: &Optimized, out_dir: &FsPath) -> S
     );
     if let Some(d) = run.delivery {
         out += &d.text();
+        out += &d.regions_text();
     }
+    let rule = crate::cli::evaluate::converged_rule(evaluation);
     if run.converged(evaluation) {
         let both = if run.delivery.is_some_and(|d| d.selection == "robust") {
             " under both models"
         } else {
             ""
         };
-        let _ = writeln!(
-            out,
-            "  converged{both} (coverage ≥ 80 %, taboo ≤ 1 %, voids ≤ 5 %)"
-        );
+        let _ = writeln!(out, "  converged{both} ({rule})");
     } else if run.delivery.is_some_and(|d| d.selection == "robust") {
         let _ = writeln!(
             out,
-            "  NOT CONVERGED: no path is usable under both models (needs coverage ≥ 80 %, taboo ≤ 1 %, voids ≤ 5 % under each); this is the best there was by R"
+            "  NOT CONVERGED: no path is usable under both models (needs {rule} under each); this is the best there was by R"
         );
     } else {
         let _ = writeln!(
             out,
-            "  NOT CONVERGED: no usable path (needs coverage ≥ 80 %, taboo ≤ 1 %, voids ≤ 5 %); this is only the best there was"
+            "  NOT CONVERGED: no usable path (needs {rule}); this is only the best there was"
         );
     }
     let _ = writeln!(
