@@ -594,6 +594,106 @@ mod cli {
         assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
     }
 
+    /// `product from-dxf … --min-coverage ENTRY…` into a fresh folder: the
+    /// run and the file it wrote (if any).
+    fn from_dxf_with_floors(entries: &[&str]) -> (std::process::Output, Option<Product>) {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("product.toml");
+        let mut args = vec![
+            "product",
+            "from-dxf",
+            "SAMPLE",
+            "--cooling",
+            "TIM",
+            "--origin",
+            "200",
+            "100",
+            "--domain",
+            "70",
+            "50",
+            "--gap",
+            "0.4",
+            "--bead-width",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
+            "--min-coverage",
+        ];
+        let drawing = sample("f-dxf-baseplate.dxf");
+        args[2] = &drawing;
+        args.extend(entries);
+        let run = timplan(&args);
+        let product = out.exists().then(|| Product::load(&out).unwrap());
+        (run, product)
+    }
+
+    #[test]
+    fn from_dxf_sets_floors_for_all_by_layer_and_by_name() {
+        // docs/model.md §4.5: the sample's two TIM regions; a name beats a
+        // layer, which beats the bare share.
+        let floors = |p: &Product| -> Vec<(String, Option<f64>)> {
+            p.cooling
+                .iter()
+                .map(|r| (r.display_name(), r.min_coverage))
+                .collect()
+        };
+        let (run, product) = from_dxf_with_floors(&["0.85"]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let all = floors(&product.unwrap());
+        assert_eq!(all.len(), 2);
+        assert!(all.iter().all(|(_, m)| *m == Some(0.85)), "{all:?}");
+        let (run, product) = from_dxf_with_floors(&["0.85", "tim=0.9", "TIM: LINE #39=0.95"]);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(run.status.success(), "{stderr}");
+        assert!(
+            stderr.contains("2 cooling regions (2 with a floor)"),
+            "{stderr}"
+        );
+        assert_eq!(
+            floors(&product.unwrap()),
+            vec![
+                ("TIM: LWPOLYLINE #38".to_string(), Some(0.9)),
+                ("TIM: LINE #39".to_string(), Some(0.95)),
+            ]
+        );
+        // One region alone: the other has no floor.
+        let (_, product) = from_dxf_with_floors(&["TIM: LWPOLYLINE #38=1"]);
+        assert_eq!(
+            floors(&product.unwrap())
+                .into_iter()
+                .map(|(_, m)| m)
+                .collect::<Vec<_>>(),
+            vec![Some(1.0), None]
+        );
+    }
+
+    #[test]
+    fn from_dxf_refuses_a_bad_floor_and_writes_nothing() {
+        for (entries, says) in [
+            (
+                &["PADZ=0.9"][..],
+                "\"PADZ\" matches no cooling region's layer or name (cooling layers: TIM",
+            ),
+            (&["90"][..], "not a percentage: 0.9 for 90 %"),
+            (&["0"][..], "must be a share of the region in (0, 1]"),
+            (&["TIM=x"][..], "must be a share of the region in (0, 1]"),
+            (
+                &["0.9", "0.8"][..],
+                "--min-coverage 0.9 and 0.8 both set the floor of TIM: LWPOLYLINE #38",
+            ),
+        ] {
+            let (run, product) = from_dxf_with_floors(entries);
+            let stderr = String::from_utf8_lossy(&run.stderr);
+            assert_eq!(run.status.code(), Some(2), "{entries:?}: {stderr}");
+            assert!(stderr.contains(says), "{entries:?}: {stderr}");
+            assert!(product.is_none(), "{entries:?}");
+        }
+    }
+
     #[test]
     fn from_dxf_refuses_an_unknown_layer_and_writes_nothing() {
         let dir = tempfile::tempdir().unwrap();

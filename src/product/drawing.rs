@@ -54,6 +54,9 @@ pub struct DrawnRegions {
     pub cooling: Vec<Region>,
     pub taboo: Vec<Region>,
     pub notes: Vec<String>,
+    /// The layer of each cooling region, in `cooling` order (`product
+    /// from-dxf --min-coverage LAYER=SHARE` sets floors by layer).
+    pub cooling_layers: Vec<String>,
 }
 
 pub(super) fn read(
@@ -237,6 +240,7 @@ fn regions_in(
         ));
     }
     let mut out = [Vec::new(), Vec::new()];
+    let mut cooling_layers = Vec::new();
     for (k, (kind, globs)) in [
         (RegionKind::Cooling, &map.cooling),
         (RegionKind::Taboo, &map.taboo),
@@ -276,6 +280,9 @@ fn regions_in(
                 .vent
                 .iter()
                 .any(|g| crate::drawing::glob::layer_matches(g, &d.source.layer));
+            if kind == RegionKind::Cooling {
+                cooling_layers.push(d.source.layer.clone());
+            }
             let region = to_region(drawing, d, kind, i, origin_mm)?;
             out[k].push(Region { vent, ..region });
         }
@@ -286,6 +293,7 @@ fn regions_in(
         cooling,
         taboo,
         notes,
+        cooling_layers,
     })
 }
 
