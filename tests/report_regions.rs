@@ -22,6 +22,7 @@ fn pad(name: &str) -> RegionCoverage {
         coverage: 31.5 / 35.0,
         uncovered_cells: (11..=18).collect(),
         uncovered_mm2: 3.5,
+        min_coverage: None,
     }
 }
 
@@ -169,6 +170,7 @@ fn metrics() -> Metrics {
         lost_mm3: 0.0,
         objective: 0.1,
         terms: vec![],
+        floors_missed: None,
     }
 }
 
