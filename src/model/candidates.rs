@@ -140,6 +140,10 @@ struct Annulus<const W: usize, const N: usize> {
     cells: [u32; N],
     /// The bits of the cells at exactly `d_min`.
     ring: [u64; W],
+    /// Rows of one word with `w + a ≤ 64` for every span: a row rotated
+    /// right by `sx − a` holds the span in its low bits, and the bits
+    /// rotated in from either end are columns at or past `w`, empty.
+    rotate: bool,
 }
 
 /// The cells of the row `dy` of an [`Annulus`]: the span `−a ≤ dx ≤ a`,
@@ -152,6 +156,9 @@ struct Piece {
     /// The span's first cell (`dy`, `−a`; `|dy|` below 32) as a bit of
     /// the candidate bits, from the sender's: `dy·64·stride − a`.
     at: i32,
+    /// The row's first word from the sender's row's: `dy·stride` (read
+    /// by a rotate on one-word rows, see [`Annulus::rotate`]).
+    row: i16,
     /// `64 −` the span's length: its mask is `u64::MAX >> cut`.
     cut: u8,
     /// The cells of the left run (the whole span when the row is one run).
@@ -548,15 +555,23 @@ impl Candidates {
         let mut bits = 0u64;
         // Rows off the grid are guard rows and hold nothing.
         let (stride, top) = (self.t.stride, (sy + GUARD - R) * self.t.stride + 1);
-        for k in 0..SIDE {
-            let cols = if ONE {
+        if ONE {
+            // Three words a row (the row and an empty word either side):
+            // the window's rows as one array, so its reads are unchecked.
+            let rows: &[u64; 3 * (SIDE - 1) + 1] = self.bits[top..][..3 * (SIDE - 1) + 1]
+                .try_into()
+                .expect("the window's rows are within the guard rows");
+            for k in 0..SIDE {
                 // `w + R ≤ 64`: the bits rotated in from either end are
                 // columns at or past `w`, which hold nothing.
-                self.bits[top + k * stride].rotate_right((sx as u32).wrapping_sub(R as u32))
-            } else {
-                self.bits_from((top + k * stride) * 64 + sx - R)
-            };
-            bits |= (cols & ((1 << SIDE) - 1)) << (SIDE * k);
+                let cols = rows[3 * k].rotate_right((sx as u32).wrapping_sub(R as u32));
+                bits |= (cols & ((1 << SIDE) - 1)) << (SIDE * k);
+            }
+        } else {
+            for k in 0..SIDE {
+                let cols = self.bits_from((top + k * stride) * 64 + sx - R);
+                bits |= (cols & ((1 << SIDE) - 1)) << (SIDE * k);
+            }
         }
         let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - MEMO_BITS)) as usize;
         let memo = &mut self.memo[slot];
@@ -830,7 +845,8 @@ impl Candidates {
 
     /// The kernel of `p` with `d_min² = d2min` packed from its annulus,
     /// each row read as one word from the first column of its span
-    /// ([`Candidates::bits_from`], on rows of any width).
+    /// ([`Candidates::bits_from`], on rows of any width; by a rotate on
+    /// one-word rows when the annulus allows, see [`Annulus::rotate`]).
     #[inline(always)]
     fn packed<'a, const W: usize, const N: usize>(
         &'a self,
@@ -888,14 +904,31 @@ impl Candidates {
         let g = sy + GUARD;
         let mut bits = [0; W];
         let mut from = 0;
+        let squeeze = |cols: u64, pc: &Piece| {
+            let cols = cols & u64::MAX >> pc.cut;
+            let left = cols & !(u64::MAX << pc.left);
+            (left | (cols ^ left) >> pc.gap) << pc.pos
+        };
+        if ann.rotate {
+            // One word a row: the sender's row, and the rotate by
+            // `sx − a` (`dy·64·stride` is a multiple of 64).
+            let row = g * self.t.stride + 1;
+            for (word, &end) in bits.iter_mut().zip(&ann.ends) {
+                for pc in &ann.pieces[from..end] {
+                    let cols = self.bits[row.wrapping_add_signed(pc.row as isize)]
+                        .rotate_right((sx as u32).wrapping_add(pc.at as u32));
+                    *word |= squeeze(cols, pc);
+                }
+                from = end;
+            }
+            return bits;
+        }
         // The sender's bit: rows off the grid are guard rows, columns off
         // it the empty words either side, so every read holds nothing there.
         let at = (g * self.t.stride + 1) * 64 + sx;
         for (word, &end) in bits.iter_mut().zip(&ann.ends) {
             for pc in &ann.pieces[from..end] {
-                let cols = self.bits_from(at.wrapping_add_signed(pc.at as isize)) & u64::MAX >> pc.cut;
-                let left = cols & !(u64::MAX << pc.left);
-                *word |= (left | (cols ^ left) >> pc.gap) << pc.pos;
+                *word |= squeeze(self.bits_from(at.wrapping_add_signed(pc.at as isize)), pc);
             }
             from = end;
         }
@@ -1006,6 +1039,7 @@ impl<const W: usize, const N: usize> Annulus<W, N> {
             ends: [0; W],
             cells: [0; N],
             ring: [0; W],
+            rotate: stride == 3 && spans.iter().all(|&a| w + a as usize <= 64),
         };
         let reach = spans.len() as i64 - 1;
         let rows: Vec<i64> = match order {
@@ -1048,6 +1082,7 @@ impl<const W: usize, const N: usize> Annulus<W, N> {
             }
             ann.pieces.push(Piece {
                 at: i32::try_from(dy * 64 * stride as i64 - a).ok()?,
+                row: i16::try_from(dy * stride as i64).ok()?,
                 cut: (64 - (2 * a + 1)) as u8,
                 left: left as u8,
                 gap: gap as u8,
