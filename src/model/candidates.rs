@@ -493,9 +493,9 @@ impl Candidates {
             Windowed::Floor(floor) => {
                 // The kernel at the floor when its ring holds a candidate.
                 let found = match self.t.annuli.get(floor) {
-                    Some(ann) => self.from_floor(p, floor, ann),
+                    Some(ann) => self.from_floor::<_, _, ONE>(p, floor, ann),
                     None => match self.t.wide.get(floor - self.t.annuli.len()) {
-                        Some(ann) => self.from_floor(p, floor, ann),
+                        Some(ann) => self.from_floor::<_, _, ONE>(p, floor, ann),
                         None => FromFloor::Unknown,
                     },
                 };
@@ -525,10 +525,10 @@ impl Candidates {
         };
         if let Some(d2min) = d2min {
             if let Some(ann) = self.t.annuli.get(d2min) {
-                return Kernel::Packed(self.packed(p, d2min, ann));
+                return Kernel::Packed(self.packed::<_, _, ONE>(p, d2min, ann));
             }
             return match self.t.wide.get(d2min - self.t.annuli.len()) {
-                Some(ann) => Kernel::Wide(self.packed(p, d2min, ann)),
+                Some(ann) => Kernel::Wide(self.packed::<_, _, ONE>(p, d2min, ann)),
                 None => Kernel::Listed(self.list_near::<ONE>(p, d2min, list)),
             };
         }
@@ -848,13 +848,13 @@ impl Candidates {
     /// ([`Candidates::bits_from`], on rows of any width; by a rotate on
     /// one-word rows when the annulus allows, see [`Annulus::rotate`]).
     #[inline(always)]
-    fn packed<'a, const W: usize, const N: usize>(
+    fn packed<'a, const W: usize, const N: usize, const ONE: bool>(
         &'a self,
         p: usize,
         d2min: usize,
         ann: &'a Annulus<W, N>,
     ) -> PackedKernel<'a, W, N> {
-        self.packed_kernel(d2min, ann, self.pack(p, ann))
+        self.packed_kernel(d2min, ann, self.pack::<W, N, ONE>(p, ann))
     }
 
     /// `d_min²` of `p`, searched and kept as the floor for its next send.
@@ -869,13 +869,13 @@ impl Candidates {
     /// kernel when its ring holds a candidate, else the nearest distance
     /// in it (nothing lies nearer than the floor, so it is `d_min²`).
     #[inline(always)]
-    fn from_floor<const W: usize, const N: usize>(
+    fn from_floor<const W: usize, const N: usize, const ONE: bool>(
         &self,
         p: usize,
         floor: usize,
         ann: &Annulus<W, N>,
     ) -> FromFloor {
-        let bits = self.pack(p, ann);
+        let bits = self.pack::<W, N, ONE>(p, ann);
         if (0..W).any(|k| bits[k] & ann.ring[k] != 0) {
             let mut four = [0; WIDE_WORDS];
             four[..W].copy_from_slice(&bits);
@@ -895,7 +895,7 @@ impl Candidates {
 
     /// The annulus bits of `p`: its candidates in the annulus' cells.
     #[inline(always)]
-    fn pack<const W: usize, const N: usize>(
+    fn pack<const W: usize, const N: usize, const ONE: bool>(
         &self,
         p: usize,
         ann: &Annulus<W, N>,
@@ -909,7 +909,8 @@ impl Candidates {
             let left = cols & !(u64::MAX << pc.left);
             (left | (cols ^ left) >> pc.gap) << pc.pos
         };
-        if ann.rotate {
+        // Only one-word rows (`ONE`) have annuli read by rotates.
+        if ONE && ann.rotate {
             // One word a row: the sender's row, and the rotate by
             // `sx − a` (`dy·64·stride` is a multiple of 64).
             let row = g * self.t.stride + 1;
