@@ -190,9 +190,10 @@ fn a_program_is_read_under_its_profile_and_timed() {
     assert_eq!(v["machine"], "linuxcnc-gantry");
     let e = &v["expert"];
     assert_eq!(e["input"], "program");
-    // The as-run path: the program's 5 moves cut into pieces of cell/4.
+    // The as-run path comes as the program's 5 moves cut into pieces of
+    // cell/4; its segments are the 5 straight moves an engineer counts.
     assert_eq!(e["strokes"].as_u64(), Some(1));
-    assert!(e["segments"].as_u64().unwrap() > 5, "{e}");
+    assert_eq!(e["segments"].as_u64(), Some(5), "{e}");
     assert_eq!(e["dots"], 1);
     // Back in product coordinates: the same 86 mm serpentine.
     assert!((number(e, "length_mm") - 86.0).abs() < 1e-9);
