@@ -22,7 +22,7 @@
 //! prunes to a point), a bar or an L (two leaves), a ring or a frame (a
 //! hole), or separate pads keep the tour start, unchanged.
 
-use crate::geom::Point;
+use crate::geom::{Point, dist2_point_segment};
 use crate::model::Model;
 use crate::model::edt::edt;
 
@@ -408,7 +408,7 @@ fn simplify(walk: &[usize], nx: usize, tolerance: f64) -> Vec<usize> {
     while let Some((i, j)) = spans.pop() {
         let (a, b) = (at(walk[i]), at(walk[j]));
         let farthest = (i + 1..j)
-            .map(|k| (k, off_chord(at(walk[k]), a, b)))
+            .map(|k| (k, dist2_point_segment(at(walk[k]), a, b).sqrt()))
             .max_by(|x, y| x.1.total_cmp(&y.1).then(y.0.cmp(&x.0)));
         if let Some((k, d)) = farthest
             && d > tolerance
@@ -423,18 +423,6 @@ fn simplify(walk: &[usize], nx: usize, tolerance: f64) -> Vec<usize> {
         .filter(|&(_, &k)| k)
         .map(|(&c, _)| c)
         .collect()
-}
-
-/// The distance of `p` from the segment `a`–`b`.
-fn off_chord(p: Point, a: Point, b: Point) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
 
 #[cfg(test)]
