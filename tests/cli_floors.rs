@@ -5,7 +5,9 @@
 //! show the regions, and a region the delivered path leaves below 80 % is
 //! warned of, floor or not. `evaluate` and `compare` give the floors too.
 
-use std::process::{Command, Output};
+mod common;
+
+use common::timplan;
 
 /// Two pads 10 mm apart, the left with a floor. `--strokes 1` and a tiny
 /// budget make one stroke that serves them unevenly.
@@ -26,13 +28,6 @@ min_coverage = 0.95
 name = "right"
 outer = [[25.0, 3.0], [37.0, 3.0], [37.0, 13.0], [25.0, 13.0]]
 "#;
-
-fn timplan(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_timplan"))
-        .args(args)
-        .output()
-        .expect("run timplan")
-}
 
 #[test]
 fn best_json_the_console_and_the_report_give_every_region_and_its_floor() {
