@@ -121,9 +121,15 @@ mod tests {
         let out = dir.path().join("compare.svg");
         ensure_can_write(&out, &[&input], false).unwrap();
         std::fs::write(&out, "old").unwrap();
-        assert!(matches!(ensure_can_write(&out, &[&input], false), Err(WriteError::Exists { .. })));
+        assert!(matches!(
+            ensure_can_write(&out, &[&input], false),
+            Err(WriteError::Exists { .. })
+        ));
         ensure_can_write(&out, &[&input], true).unwrap();
-        assert!(matches!(ensure_can_write(&input, &[&input], true), Err(WriteError::IsInput { .. })));
+        assert!(matches!(
+            ensure_can_write(&input, &[&input], true),
+            Err(WriteError::IsInput { .. })
+        ));
     }
 
     /// sysfs is read-only even for root: a folder that exists but takes no

@@ -15,7 +15,13 @@ use crate::geom::{Point, dist};
 use serde_json::{Map, Value};
 
 /// The keys a path file may have: the path's own.
-pub const PATH_KEYS: [&str; 5] = ["strokes", "amount_mm3", "lambda_mm3_per_mm", "dots", "comment"];
+pub const PATH_KEYS: [&str; 5] = [
+    "strokes",
+    "amount_mm3",
+    "lambda_mm3_per_mm",
+    "dots",
+    "comment",
+];
 
 /// The keys timplan's result files (`best.json`) carry beside the path's,
 /// so that a result can be read back as a path.
@@ -459,7 +465,14 @@ mod tests {
     #[test]
     fn straight_runs_count_collinear_pieces_once() {
         let p = Path::from_strokes(vec![
-            vec![[0.0, 0.0], [1.0, 0.0], [2.5, 0.0], [2.5, 0.0], [2.5, 3.0], [0.0, 3.0]],
+            vec![
+                [0.0, 0.0],
+                [1.0, 0.0],
+                [2.5, 0.0],
+                [2.5, 0.0],
+                [2.5, 3.0],
+                [0.0, 3.0],
+            ],
             vec![[5.0, 5.0], [6.0, 6.0]],
         ]);
         assert_eq!(p.segment_count(), 6);

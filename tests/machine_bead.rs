@@ -38,7 +38,10 @@ fn a_bead_taller_than_the_nozzle_is_warned_of_before_and_after_the_runs() {
     // 1.8 mm tall at 2.5 mm wide, under grbl-desktop's nozzle at 0.6 mm.
     let err = stderr_of(&product(0.5, 2.5), "tall");
     assert!(err.contains("the runs' first stroke"), "{err}");
-    assert!(err.contains("the delivered path's bead on grbl-desktop"), "{err}");
+    assert!(
+        err.contains("the delivered path's bead on grbl-desktop"),
+        "{err}"
+    );
     assert!(err.contains("dispense_z = 0.6 mm above the part"), "{err}");
 }
 

@@ -43,15 +43,27 @@ fn runs(strategy: Strategy) -> timplan::optimize::runs::Runs {
 fn every_run_on_an_e_starts_along_its_arms_and_converges() {
     let walked = runs(Strategy::TOUR);
     for r in &walked.runs {
-        assert!(r.arms_walk, "run {} did not start from the arms' walk", r.run);
+        assert!(
+            r.arms_walk,
+            "run {} did not start from the arms' walk",
+            r.run
+        );
         // The walk has 7 segments: a run has at least as many.
         assert!(r.segments >= 7, "run {}: K = {}", r.run, r.segments);
-        assert!(r.converged(), "run {}: objective {}", r.run, r.best_objective());
+        assert!(
+            r.converged(),
+            "run {}: objective {}",
+            r.run,
+            r.best_objective()
+        );
     }
     // From the centre, the same budget converges no run: the walk is what
     // does it, not the budget.
     let centre = runs(Strategy::COARSE_TO_FINE);
     assert!(centre.runs.iter().all(|r| !r.arms_walk));
     let converged = centre.runs.iter().filter(|r| r.converged()).count();
-    assert!(converged < walked.runs.len(), "{converged} of the centre's runs converged");
+    assert!(
+        converged < walked.runs.len(),
+        "{converged} of the centre's runs converged"
+    );
 }

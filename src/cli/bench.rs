@@ -38,7 +38,11 @@ pub fn run(args: Args) -> Result<Outcome> {
         eprintln!(
             "timing {} evaluations{}: about {:.0} s",
             args.evals,
-            if machine_name.is_some() { " three ways" } else { "" },
+            if machine_name.is_some() {
+                " three ways"
+            } else {
+                ""
+            },
             guess
         );
     }

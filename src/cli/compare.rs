@@ -109,7 +109,11 @@ pub fn run(args: Args) -> Result<Outcome> {
     let expert = read_input(&args.expert, "--expert", &product, profile.as_ref())?;
     let optimized = read_input(&args.optimized, "--optimized", &product, profile.as_ref())?;
     if let Some(out) = &args.output {
-        fsio::ensure_can_write(out, &[&args.product, &args.expert, &args.optimized], args.force)?;
+        fsio::ensure_can_write(
+            out,
+            &[&args.product, &args.expert, &args.optimized],
+            args.force,
+        )?;
     }
     let model = Model::new(&product, ModelOptions::default());
     let comparison = compare(&model, &expert.path, &optimized.path, args.coverage)?;

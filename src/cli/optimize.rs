@@ -256,7 +256,9 @@ pub fn run(args: Args) -> Result<Outcome> {
         let window = [0.0, 0.0, product.domain.width, product.domain.height];
         let searched = config.runs * config.evaluations * areas;
         let robust = match config.selection {
-            Selection::Robust { .. } => (polish_evaluations(&config) + finalists::KEPT * config.runs) * areas,
+            Selection::Robust { .. } => {
+                (polish_evaluations(&config) + finalists::KEPT * config.runs) * areas
+            }
             Selection::Heuristic => 0,
         };
         if let Some(e) = estimate::estimate(&model, window, &config, searched, robust, workers) {
@@ -265,7 +267,11 @@ pub fn run(args: Args) -> Result<Outcome> {
                 args.product.display(),
                 estimate::duration_text(e.seconds),
                 1e3 * e.per_evaluation_s,
-                if profile.is_some() { "; the machine's planning comes on top" } else { "" }
+                if profile.is_some() {
+                    "; the machine's planning comes on top"
+                } else {
+                    ""
+                }
             );
         }
     }
@@ -404,7 +410,10 @@ pub fn run(args: Args) -> Result<Outcome> {
             product.process.bead_width_mm,
             profile.heights.dispense_z_mm,
         ) {
-            eprintln!("timplan: warning: the delivered path's bead on {}: {tall}", profile.name);
+            eprintln!(
+                "timplan: warning: the delivered path's bead on {}: {tall}",
+                profile.name
+            );
         }
     }
     // docs/optimizer.md, "Region floors": a pad left below 80 %, floor or not.

@@ -28,7 +28,11 @@ pub struct TallBead {
 impl TallBead {
     /// `Some` when `λ` stands taller at `bead_width` than the nozzle's
     /// height above the part.
-    pub fn check(lambda_mm3_per_mm: f64, bead_width_mm: f64, dispense_z_mm: f64) -> Option<TallBead> {
+    pub fn check(
+        lambda_mm3_per_mm: f64,
+        bead_width_mm: f64,
+        dispense_z_mm: f64,
+    ) -> Option<TallBead> {
         (lambda_mm3_per_mm > bead_width_mm * dispense_z_mm).then_some(TallBead {
             lambda_mm3_per_mm,
             bead_width_mm,
@@ -80,8 +84,15 @@ mod tests {
         assert!((tall.height_mm() - 5.96).abs() < 1e-12);
         assert!((tall.lambda_max() - 2.0).abs() < 1e-12);
         let text = tall.to_string();
-        assert!(text.contains("6.0 mm tall") && text.contains("dispense_z ≥ 6.0 mm"), "{text}");
-        assert_eq!(TallBead::check(2.0, 2.5, 0.8), None, "exactly the nozzle's height");
+        assert!(
+            text.contains("6.0 mm tall") && text.contains("dispense_z ≥ 6.0 mm"),
+            "{text}"
+        );
+        assert_eq!(
+            TallBead::check(2.0, 2.5, 0.8),
+            None,
+            "exactly the nozzle's height"
+        );
         assert_eq!(TallBead::check(1.2, 2.5, 0.8), None);
     }
 }

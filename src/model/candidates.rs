@@ -885,12 +885,15 @@ impl Candidates {
         for (k, &word) in bits.iter().enumerate() {
             let mut word = word;
             while word != 0 {
-                let above = (ann.cells[k * 64 + word.trailing_zeros() as usize % 64] >> 16) as usize;
+                let above =
+                    (ann.cells[k * 64 + word.trailing_zeros() as usize % 64] >> 16) as usize;
                 nearest = Some(nearest.map_or(above, |n: usize| n.min(above)));
                 word &= word - 1;
             }
         }
-        nearest.map_or(FromFloor::Unknown, |above| FromFloor::Nearest(floor + above))
+        nearest.map_or(FromFloor::Unknown, |above| {
+            FromFloor::Nearest(floor + above)
+        })
     }
 
     /// The annulus bits of `p`: its candidates in the annulus' cells.
@@ -1007,7 +1010,8 @@ impl Candidates {
             // The span's columns on the grid, 64 at a time.
             let (mut x0, x1) = (sx.saturating_sub(span), (sx + span).min(self.t.w - 1));
             while x0 <= x1 {
-                let mut word = self.cols::<ONE>(y, x0 as isize) & u64::MAX >> (63 - (x1 - x0).min(63));
+                let mut word =
+                    self.cols::<ONE>(y, x0 as isize) & u64::MAX >> (63 - (x1 - x0).min(63));
                 while word != 0 {
                     let x = x0 + word.trailing_zeros() as usize;
                     word &= word - 1;

@@ -61,12 +61,20 @@ pub fn arms_walk(model: &Model, window: [f64; 4]) -> Option<Vec<Point>> {
             && p[1] <= window[3]
     };
     let surface: Vec<bool> = (0..nx * ny).map(|c| inside(c % nx, c / nx)).collect();
-    let image = Image { nx, ny, on: surface };
+    let image = Image {
+        nx,
+        ny,
+        on: surface,
+    };
     if !image.is_one_piece_without_holes() {
         return None;
     }
     let radius = edt(
-        &image.on.iter().map(|&s| f64::from(u8::from(s))).collect::<Vec<_>>(),
+        &image
+            .on
+            .iter()
+            .map(|&s| f64::from(u8::from(s)))
+            .collect::<Vec<_>>(),
         model.grid,
     );
     let mut skeleton = image.clone();
@@ -81,7 +89,12 @@ pub fn arms_walk(model: &Model, window: [f64; 4]) -> Option<Vec<Point>> {
     Some(
         corners
             .iter()
-            .map(|&c| [((c % nx) as f64 + 0.5) * cell, ((c / nx) as f64 + 0.5) * cell])
+            .map(|&c| {
+                [
+                    ((c % nx) as f64 + 0.5) * cell,
+                    ((c / nx) as f64 + 0.5) * cell,
+                ]
+            })
             .collect(),
     )
 }
@@ -467,7 +480,11 @@ mod tests {
         // The walk stays on the E (every corner on a surface cell).
         let on_e = |p: Point| {
             (p[0] >= 10.0 && p[0] <= 18.0 && p[1] >= 10.0 && p[1] <= 42.0)
-                || (p[0] >= 10.0 && p[0] <= 45.0 && [10.0, 22.0, 34.0].iter().any(|&y0| p[1] >= y0 && p[1] <= y0 + 8.0))
+                || (p[0] >= 10.0
+                    && p[0] <= 45.0
+                    && [10.0, 22.0, 34.0]
+                        .iter()
+                        .any(|&y0| p[1] >= y0 && p[1] <= y0 + 8.0))
         };
         assert!(walk.iter().all(|&p| on_e(p)), "{walk:?}");
         assert!(walk.len() - 1 <= 8, "{} segments: {walk:?}", walk.len() - 1);
@@ -479,7 +496,11 @@ mod tests {
         for x in [14.0, 27.0, 40.0, 53.0] {
             assert!(visits(&walk, [x, 41.0], 4.0), "finger at x = {x}: {walk:?}");
         }
-        assert!(walk.len() - 1 <= 12, "{} segments: {walk:?}", walk.len() - 1);
+        assert!(
+            walk.len() - 1 <= 12,
+            "{} segments: {walk:?}",
+            walk.len() - 1
+        );
     }
 
     #[test]

@@ -129,7 +129,10 @@ pub fn strategy_text(s: Strategy, sigma0: f64) -> String {
             coarse_cells,
         } => {
             let (name, from) = match start {
-                Start::Centre => ("coarse-to-fine", format!("from the window centre with σ0 = {sigma0:.4}")),
+                Start::Centre => (
+                    "coarse-to-fine",
+                    format!("from the window centre with σ0 = {sigma0:.4}"),
+                ),
                 Start::Tour { sigma0 } => (
                     "tour",
                     format!("from a tour of the cooling surface with σ0 = {sigma0}"),

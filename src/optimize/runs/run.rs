@@ -244,7 +244,10 @@ pub fn run_one(
         }
         _ => None,
     };
-    let segments = config.segments.for_run(i).max(arms.as_ref().map_or(0, |(w, _)| w.len() - 1));
+    let segments = config
+        .segments
+        .for_run(i)
+        .max(arms.as_ref().map_or(0, |(w, _)| w.len() - 1));
     let space = problem.space(segments)?;
     let seed = run_seed(config.seed, i);
     let mut evaluator = Evaluator::new(problem, progress);
@@ -261,11 +264,15 @@ pub fn run_one(
         // One phase on the product's model from the walk, cut into K
         // segments: halving them, as the coarse phase does, would lose arms.
         _ if arms.is_some() => {
-            let (walk, sigma0) = arms.as_ref().map(|(w, s)| (w.as_slice(), *s)).unwrap_or_default();
+            let (walk, sigma0) = arms
+                .as_ref()
+                .map(|(w, s)| (w.as_slice(), *s))
+                .unwrap_or_default();
             let mean0 = space.encode(&subdivide(walk, segments));
-            let only = evaluator.phase(&cmaes(mean0, sigma0, seed), budget, config, &space, |x| {
-                x.to_vec()
-            })?;
+            let only =
+                evaluator.phase(&cmaes(mean0, sigma0, seed), budget, config, &space, |x| {
+                    x.to_vec()
+                })?;
             (only.best_so_far, only.restarts)
         }
         (Strategy::FromPath { sigma0 }, Some(from)) => {
