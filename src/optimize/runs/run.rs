@@ -260,22 +260,18 @@ pub fn run_one(
     };
     let budget = config.evaluations;
     let coarse_segments = segments.div_ceil(2);
-    let (history, restarts) = match (config.strategy, problem.from) {
+    let (history, restarts) = match (config.strategy, problem.from, &arms) {
         // One phase on the product's model from the walk, cut into K
         // segments: halving them, as the coarse phase does, would lose arms.
-        _ if arms.is_some() => {
-            let (walk, sigma0) = arms
-                .as_ref()
-                .map(|(w, s)| (w.as_slice(), *s))
-                .unwrap_or_default();
+        (_, _, Some((walk, sigma0))) => {
             let mean0 = space.encode(&subdivide(walk, segments));
             let only =
-                evaluator.phase(&cmaes(mean0, sigma0, seed), budget, config, &space, |x| {
+                evaluator.phase(&cmaes(mean0, *sigma0, seed), budget, config, &space, |x| {
                     x.to_vec()
                 })?;
             (only.best_so_far, only.restarts)
         }
-        (Strategy::FromPath { sigma0 }, Some(from)) => {
+        (Strategy::FromPath { sigma0 }, Some(from), _) => {
             // The given strokes first, so that no run ends worse than them.
             let cut: Vec<Vec<_>> = from
                 .iter()
@@ -307,6 +303,7 @@ pub fn run_one(
                 start,
                 ..
             },
+            _,
             _,
         ) if coarse_segments < segments
             && (1..budget).contains(&((coarse_share * budget as f64) as usize)) =>
