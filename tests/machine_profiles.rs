@@ -215,3 +215,23 @@ fn unknown_dwell_syntax_and_missing_templates_are_refused() {
         p.template.path
     );
 }
+
+#[test]
+fn a_negative_max_feed_is_one_problem_not_also_one_about_min_feed() {
+    // issue 28: the default min_feed (0) was "above max_feed = -5", a key
+    // the user never wrote.
+    let line = example_text()
+        .lines()
+        .find(|l| l.starts_with("max_feed ="))
+        .expect("example has max_feed")
+        .to_string();
+    let (_, err) = refused(&line, "max_feed = -5.0");
+    let (_, message) = problem_at(&err, "motion.max_feed");
+    assert!(message.contains("positive"), "{message}");
+    let ProfileError::Invalid { problems, .. } = &err else {
+        panic!("{err}");
+    };
+    let fields: Vec<&str> = problems.iter().map(|p| p.problem.field.as_str()).collect();
+    assert!(!fields.contains(&"motion.min_feed"), "{fields:?}");
+    assert!(!fields.contains(&"motion.approach_feed"), "{fields:?}");
+}

@@ -26,7 +26,12 @@ pub(super) fn plausible_limits(p: &Profile, bad: &mut impl FnMut(&str, String)) 
             ),
         );
     }
+    // Against max_feed only where it is a feed at all: a max_feed ≤ 0 is
+    // already refused, and a second error about a key the user never wrote
+    // (min_feed defaults to 0) only misleads (issue 28).
+    let max_is_a_feed = m.max_feed_mm_per_min > 0.0;
     if let Some(f) = m.approach_feed_mm_per_min
+        && max_is_a_feed
         && f > m.max_feed_mm_per_min
     {
         bad(
@@ -37,7 +42,7 @@ pub(super) fn plausible_limits(p: &Profile, bad: &mut impl FnMut(&str, String)) 
             ),
         );
     }
-    if m.min_feed_mm_per_min > m.max_feed_mm_per_min {
+    if max_is_a_feed && m.min_feed_mm_per_min > m.max_feed_mm_per_min {
         bad(
             "motion.min_feed",
             format!(
