@@ -29,13 +29,10 @@ name = "right"
 outer = [[25.0, 3.0], [37.0, 3.0], [37.0, 13.0], [25.0, 13.0]]
 "#;
 
-#[test]
-fn best_json_the_console_and_the_report_give_every_region_and_its_floor() {
-    let dir = tempfile::tempdir().unwrap();
-    let product = dir.path().join("two.toml");
-    std::fs::write(&product, TWO_PADS).unwrap();
-    let out_dir = dir.path().join("out");
-    let run = timplan(&[
+/// `optimize` of `product` into `out_dir` with a tiny budget: one stroke
+/// over both pads that serves them unevenly.
+fn small_optimize(product: &std::path::Path, out_dir: &std::path::Path) -> std::process::Output {
+    timplan(&[
         "optimize",
         product.to_str().unwrap(),
         "--runs",
@@ -49,7 +46,16 @@ fn best_json_the_console_and_the_report_give_every_region_and_its_floor() {
         "--quiet",
         "--out",
         out_dir.to_str().unwrap(),
-    ]);
+    ])
+}
+
+#[test]
+fn best_json_the_console_and_the_report_give_every_region_and_its_floor() {
+    let dir = tempfile::tempdir().unwrap();
+    let product = dir.path().join("two.toml");
+    std::fs::write(&product, TWO_PADS).unwrap();
+    let out_dir = dir.path().join("out");
+    let run = small_optimize(&product, &out_dir);
     let stdout = String::from_utf8_lossy(&run.stdout);
     let stderr = String::from_utf8_lossy(&run.stderr);
     let best: serde_json::Value =
@@ -136,21 +142,7 @@ fn a_product_without_floors_has_no_floor_keys() {
     let product = dir.path().join("two.toml");
     std::fs::write(&product, TWO_PADS.replace("min_coverage = 0.95\n", "")).unwrap();
     let out_dir = dir.path().join("out");
-    let run = timplan(&[
-        "optimize",
-        product.to_str().unwrap(),
-        "--runs",
-        "2",
-        "--evals",
-        "30",
-        "--segments",
-        "2..3",
-        "--strokes",
-        "1",
-        "--quiet",
-        "--out",
-        out_dir.to_str().unwrap(),
-    ]);
+    let run = small_optimize(&product, &out_dir);
     assert!(run.status.code().is_some_and(|c| c <= 1));
     let text = std::fs::read_to_string(out_dir.join("best.json")).unwrap();
     assert!(!text.contains("floor"), "{text}");
