@@ -28,7 +28,7 @@ use crate::path::Path;
 pub mod finalists;
 mod run;
 mod segments;
-pub use run::{coarse_model, run_one};
+pub use run::{arms_start, coarse_model, run_one};
 pub use segments::SegmentRange;
 
 /// What every run of a set shares.
@@ -496,10 +496,11 @@ pub fn optimize(
         })?;
     // Built once: every run's first phase shares it.
     let coarse = run::coarse_model(problem.model, config.strategy);
+    let arms = run::arms_start(problem, config.strategy);
     pool.install(|| {
         let runs = (0..config.runs)
             .into_par_iter()
-            .map(|i| run_one(problem, config, i, progress, coarse.as_ref()))
+            .map(|i| run_one(problem, config, i, progress, coarse.as_ref(), arms.as_ref()))
             .collect::<Result<Vec<RunResult>, RunsError>>()?;
         let mut runs = select(runs)?;
         if let Selection::Robust { polish_share } = config.selection {

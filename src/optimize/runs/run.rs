@@ -78,6 +78,7 @@ use super::finalists::Finalists;
 use super::{
     BestPath, Problem, Progress, RunResult, RunsConfig, RunsError, Start, Strategy, run_seed,
 };
+use crate::geom::Point;
 use crate::model::{Evaluation, Model, Workspace};
 use crate::optimize::cmaes::{CmaesConfig, Minimized, minimize_batch};
 use crate::optimize::machine::MachineScore;
@@ -224,18 +225,11 @@ pub fn coarse_model(model: &Model, strategy: Strategy) -> Option<Model> {
         .then(|| model.coarsened(coarse_cells))
 }
 
-/// Run `i` of `config` on `problem`; `coarse_model` is [`coarse_model`] of
-/// the problem's model and `config.strategy`, built once for all runs.
-pub fn run_one(
-    problem: &Problem,
-    config: &RunsConfig,
-    i: usize,
-    progress: &Progress,
-    coarse_model: Option<&Model>,
-) -> Result<RunResult, RunsError> {
-    // A surface with arms (an E, a comb): the run starts from the walk
-    // along them, with at least its segments (`super::super::skeleton`).
-    let arms = match config.strategy {
+/// The walk a run on a surface with arms (an E, a comb) starts from, with
+/// its σ0 (`super::super::skeleton`): under the tour start only, on a
+/// window without fixed points or given strokes. Found once for all runs.
+pub fn arms_start(problem: &Problem, strategy: Strategy) -> Option<(Vec<Point>, f64)> {
+    match strategy {
         Strategy::CoarseToFine {
             start: Start::Tour { sigma0 },
             ..
@@ -243,11 +237,26 @@ pub fn run_one(
             arms_walk(problem.model, problem.window).map(|walk| (walk, sigma0))
         }
         _ => None,
-    };
+    }
+}
+
+/// Run `i` of `config` on `problem`; `coarse_model` is [`coarse_model`] and
+/// `arms` is [`arms_start`] of the problem and `config.strategy`, built
+/// once for all runs.
+pub fn run_one(
+    problem: &Problem,
+    config: &RunsConfig,
+    i: usize,
+    progress: &Progress,
+    coarse_model: Option<&Model>,
+    arms: Option<&(Vec<Point>, f64)>,
+) -> Result<RunResult, RunsError> {
+    // A surface with arms: the run starts from the walk along them, with at
+    // least its segments.
     let segments = config
         .segments
         .for_run(i)
-        .max(arms.as_ref().map_or(0, |(w, _)| w.len() - 1));
+        .max(arms.map_or(0, |(w, _)| w.len() - 1));
     let space = problem.space(segments)?;
     let seed = run_seed(config.seed, i);
     let mut evaluator = Evaluator::new(problem, progress);
@@ -260,7 +269,7 @@ pub fn run_one(
     };
     let budget = config.evaluations;
     let coarse_segments = segments.div_ceil(2);
-    let (history, restarts) = match (config.strategy, problem.from, &arms) {
+    let (history, restarts) = match (config.strategy, problem.from, arms) {
         // One phase on the product's model from the walk, cut into K
         // segments: halving them, as the coarse phase does, would lose arms.
         (_, _, Some((walk, sigma0))) => {

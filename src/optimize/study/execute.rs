@@ -140,13 +140,14 @@ pub fn run_study(
             let cpu = thread_cpu_seconds();
             let problem = Problem::whole(&models[c], width, height);
             // COARSE_TO_FINE scores every phase on the product's model.
-            let run = run_one(&problem, &runs_config, r, &unwatched, None).map_err(|source| {
-                StudyError::Run {
+            let arms = runs::arms_start(&problem, runs_config.strategy);
+            let run = run_one(&problem, &runs_config, r, &unwatched, None, arms.as_ref()).map_err(
+                |source| StudyError::Run {
                     config: config_name(&header, c),
                     run: r,
                     source,
-                }
-            })?;
+                },
+            )?;
             let best = run.best.as_ref();
             let m = best.map(|b| b.evaluation.metrics);
             let objective = run.best_objective();
